@@ -1,0 +1,8 @@
+add_library(xpmc_cli_commands STATIC src/check_command.cpp)
+target_include_directories(xpmc_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(xpmc_cli_commands PUBLIC xpmc::model CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
+                      PRIVATE xpmc_flags)
+
+add_executable(xpmc src/main.cpp)
+target_link_libraries(xpmc PRIVATE xpmc_cli_commands xpmc_flags)
+install(TARGETS xpmc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

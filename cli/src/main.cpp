@@ -1,0 +1,31 @@
+// The xpmc binary: parses the command line and hands over to the library.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "check_command.hpp"
+#include "exit_codes.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"xpmc: verifier of P colony / XP colony robot controllers written in Lulu"};
+  app.set_version_flag("--version", "xpmc 0.1.0");
+  app.require_subcommand(1);
+
+  xpmc::cli::CheckOptions check;
+  CLI::App* check_cmd = xpmc::cli::add_check_command(app, check);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return xpmc::cli::kExitBadInput;
+  }
+  if (check_cmd->parsed()) return xpmc::cli::run_check(check, std::cout, std::cerr);
+  return xpmc::cli::kExitBadInput;
+}

@@ -1,0 +1,13 @@
+xpmc_module(model
+  SOURCES
+    src/diagnostic.cpp
+    src/lexer.cpp
+    src/load.cpp
+    src/model.cpp
+    src/parser.cpp
+    src/printer.cpp
+    src/source.cpp
+    src/summary.cpp
+    src/validate.cpp
+    src/wildcard.cpp
+  PUBLIC_DEPS fmt::fmt)

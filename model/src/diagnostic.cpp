@@ -1,0 +1,80 @@
+#include "xpmc/model/diagnostic.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+namespace xpmc::model {
+
+std::string_view to_string(Severity severity) noexcept {
+  switch (severity) {
+    case Severity::note: return "note";
+    case Severity::warning: return "warning";
+    case Severity::error: return "error";
+  }
+  return "error";
+}
+
+Diagnostic& Diagnostics::report(Severity severity, std::string code, SourceRange range, std::string message) {
+  items_.push_back(Diagnostic{severity, std::move(code), std::move(message), range, {}});
+  return items_.back();
+}
+
+std::size_t Diagnostics::error_count() const noexcept {
+  return static_cast<std::size_t>(
+      std::count_if(items_.begin(), items_.end(), [](const Diagnostic& d) { return d.severity == Severity::error; }));
+}
+
+std::size_t Diagnostics::warning_count() const noexcept {
+  return static_cast<std::size_t>(
+      std::count_if(items_.begin(), items_.end(), [](const Diagnostic& d) { return d.severity == Severity::warning; }));
+}
+
+void Diagnostics::promote_warnings(std::string_view prefix) {
+  for (auto& d : items_) {
+    if (d.severity == Severity::warning && std::string_view(d.code).starts_with(prefix)) d.severity = Severity::error;
+  }
+}
+
+namespace {
+
+// The source line, then a caret line that keeps the line's tabs so the caret
+// lands under the right character in any terminal.
+void append_excerpt(std::string& out, const SourceFile& file, const SourceRange& range) {
+  const std::string_view line = file.line_text(range.begin.line);
+  // Control characters other than tab would garble a terminal; show them as '?'.
+  std::string shown;
+  shown.reserve(line.size());
+  for (char c : line) shown.push_back((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f ? '?' : c);
+  out += fmt::format("  {}\n  ", shown);
+  const std::size_t col = std::min<std::size_t>(range.begin.column - 1, line.size());
+  for (std::size_t i = 0; i < col; ++i) out.push_back(line[i] == '\t' ? '\t' : ' ');
+  out.push_back('^');
+  const std::size_t rest = std::min<std::size_t>(range.length, line.size() - col);
+  for (std::size_t i = 1; i < rest; ++i) out.push_back('~');
+  out.push_back('\n');
+}
+
+}  // namespace
+
+std::string render(const Diagnostic& d, const SourceFile& file) {
+  std::string out = fmt::format("{}:{}:{}: {}: {}", file.name(), d.range.begin.line, d.range.begin.column,
+                                to_string(d.severity), d.message);
+  if (!d.code.empty()) out += fmt::format(" [{}]", d.code);
+  out.push_back('\n');
+  append_excerpt(out, file, d.range);
+  for (const auto& note : d.notes) {
+    out += fmt::format("{}:{}:{}: note: {}\n", file.name(), note.range.begin.line, note.range.begin.column,
+                       note.message);
+    append_excerpt(out, file, note.range);
+  }
+  return out;
+}
+
+std::string render(const Diagnostics& diagnostics, const SourceFile& file) {
+  std::string out;
+  for (const auto& d : diagnostics.all()) out += render(d, file);
+  return out;
+}
+
+}  // namespace xpmc::model

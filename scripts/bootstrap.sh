@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# One entry point for a fresh Debian machine (run as root):
+#   bash scripts/bootstrap.sh example   install, build, run xpmc on the bundled example
+#   bash scripts/bootstrap.sh test      install, build with ASan+UBSan, run every test
+# Packages come from scripts/debian-packages.txt and are installed only when
+# missing. Builds go to build/release and build/test.
+set -euo pipefail
+mode=${1:-example}
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+
+install_packages() {
+  local wanted missing=()
+  mapfile -t wanted < <(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' scripts/debian-packages.txt)
+  for p in "${wanted[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    echo "bootstrap: installing ${missing[*]}" >&2
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  fi
+}
+
+jobs=$(nproc 2>/dev/null || echo 2)
+
+case "$mode" in
+  example)
+    install_packages
+    cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF >/dev/null
+    cmake --build build/release -j "$jobs"
+    build/release/cli/xpmc check examples/light_follower.lulu
+    ;;
+  test)
+    install_packages
+    cmake -S . -B build/test -G Ninja -DCMAKE_BUILD_TYPE=Debug -DXPMC_SANITIZE=ON \
+      -DXPMC_WARNINGS_AS_ERRORS=ON -DXPMC_BUILD_TESTS=ON >/dev/null
+    cmake --build build/test -j "$jobs"
+    ctest --test-dir build/test --output-on-failure -j "$jobs"
+    ;;
+  *)
+    echo "usage: bash scripts/bootstrap.sh example|test" >&2
+    exit 2
+    ;;
+esac

@@ -1,0 +1,11 @@
+xpmc_test(fuzz_replay_test SOURCES replay_test.cpp LIBS xpmc::model)
+
+if(XPMC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "XPMC_FUZZ needs clang (libFuzzer); configure with CXX=clang++")
+  endif()
+  add_executable(lulu_parser_fuzzer lulu_parser_fuzzer.cpp)
+  target_link_libraries(lulu_parser_fuzzer PRIVATE xpmc::model xpmc_flags)
+  target_compile_options(lulu_parser_fuzzer PRIVATE -fsanitize=fuzzer)
+  target_link_options(lulu_parser_fuzzer PRIVATE -fsanitize=fuzzer)
+endif()
