@@ -1,0 +1,14 @@
+xpmc_test(cli_test SOURCES check_command_test.cpp LIBS xpmc_cli_commands nlohmann_json::nlohmann_json)
+
+# The binary itself: exit codes as docs/cli.md promises them.
+set(example ${PROJECT_SOURCE_DIR}/examples/light_follower.lulu)
+add_test(NAME cli.check_example COMMAND xpmc check ${example})
+set_tests_properties(cli.check_example PROPERTIES PASS_REGULAR_EXPRESSION "colony pi_light: capacity n = 3, 4 agents")
+add_test(NAME cli.help COMMAND xpmc --help)
+set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "check")
+add_test(NAME cli.usage_error_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc> -DARGS=check;--no-such-flag
+         -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME cli.missing_file_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
+         -DARGS=check;/nonexistent/file.lulu -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME cli.no_subcommand_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc> -DARGS=
+         -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
