@@ -1,6 +1,7 @@
 #include "xpmc/model/validate.hpp"
 
 #include <algorithm>
+#include <deque>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
@@ -99,94 +100,159 @@ class NameSet {
   bool any_ = false;
 };
 
-struct Flow {
-  std::vector<std::vector<NameSet>> agents;  // [colony][agent]
-  std::vector<NameSet> envs;                 // [colony]
-  NameSet global, in_global, out_global;
-};
-
-NameSet& environment_of(Flow& flow, std::size_t colony, Environment env) {
-  switch (env) {
-    case Environment::colony: return flow.envs[colony];
-    case Environment::global: return flow.global;
-    case Environment::in_global: return flow.in_global;
-    case Environment::out_global: return flow.out_global;
-    case Environment::none: break;
-  }
-  return flow.envs[colony];
-}
-
-bool can_fire(Flow& flow, std::size_t c, std::size_t a, const SimpleRule& r) {
-  if (!flow.agents[c][a].may_contain(r.lhs.value)) return false;
-  return !r.is_swap() || environment_of(flow, c, info(r.kind).environment).may_contain(r.rhs.value);
-}
-
-bool apply(Flow& flow, std::size_t c, std::size_t a, const SimpleRule& r) {
-  bool changed = flow.agents[c][a].insert(r.rhs.value);
-  if (r.is_swap()) changed |= environment_of(flow, c, info(r.kind).environment).insert(r.lhs.value);
-  return changed;
-}
-
-// Over-approximates, by a fixpoint, which objects can ever be in each agent
-// and environment, then warns about programs with a rule that can never fire.
-// Messages from other robots may bring anything into in_global_env.
-void check_impossible_programs(const Model& model, const ValidateOptions& options, Diagnostics& diagnostics) {
-  Flow flow;
-  auto seed = [](NameSet& set, const std::optional<Multiset>& ms, std::string_view e) {
-    set.insert(std::string(e));
-    if (ms) {
-      for (const auto& item : ms->items) set.insert(item.value);
-    }
-  };
-  seed(flow.global, model.global_env, "e");
-  seed(flow.out_global, model.out_global_env, "e");
-  flow.in_global.allow_anything();
-  for (const auto& colony : model.colonies) {
-    flow.envs.emplace_back();
-    seed(flow.envs.back(), colony.env, colony.e());
-    flow.agents.emplace_back();
-    for (const auto& agent : colony.agents) {
-      flow.agents.back().emplace_back();
-      for (const auto& item : agent.objects.items) flow.agents.back().back().insert(item.value);
-    }
-  }
-  for (bool changed = true; changed;) {
-    changed = false;
+// Over-approximates, by a worklist fixpoint, which objects can ever be in
+// each agent and environment, then warns about programs with a rule that can
+// never fire. A program is re-examined only when a name it waits for (or any
+// name, for programs with wildcards) arrives somewhere, so the analysis
+// stays near-linear in the size of the model.
+class Flow {
+ public:
+  Flow(const Model& model, const ValidateOptions& options) : model_(model), options_(options) {
     for (std::size_t c = 0; c < model.colonies.size(); ++c) {
       const auto& agents = model.colonies[c].agents;
       for (std::size_t a = 0; a < agents.size(); ++a) {
-        for (const auto& input : options.external_inputs) {
-          if (input.agent != agents[a].name.value || !flow.agents[c][a].may_contain(input.request)) continue;
-          for (const auto& response : input.responses) changed |= flow.agents[c][a].insert(response);
-        }
         for (const auto& program : agents[a].programs) {
-          const bool runs = std::all_of(program.rules.begin(), program.rules.end(), [&](const Rule& r) {
-            return can_fire(flow, c, a, r.first) || (r.alternative && can_fire(flow, c, a, *r.alternative));
-          });
-          if (!runs) continue;
-          for (const auto& r : program.rules) {
-            if (can_fire(flow, c, a, r.first)) changed |= apply(flow, c, a, r.first);
-            if (r.alternative && can_fire(flow, c, a, *r.alternative)) changed |= apply(flow, c, a, *r.alternative);
+          const std::size_t id = programs_.size();
+          programs_.push_back(Ref{c, a, &program});
+          bool wild = false;
+          for (const auto& rule : program.rules) {
+            for (const SimpleRule* r : {&rule.first, rule.alternative ? &*rule.alternative : nullptr}) {
+              if (r == nullptr) continue;
+              for (const Name* n : {&r->lhs, &r->rhs}) {
+                if (wildcard_forms(n->value) != kWildcardNone) wild = true;
+                waiting_[n->value].push_back(id);
+              }
+            }
           }
+          if (wild) wildcard_programs_.push_back(id);
+        }
+      }
+    }
+    queued_.assign(programs_.size(), true);
+    for (std::size_t i = 0; i < programs_.size(); ++i) work_.push_back(i);
+    agents_.resize(model.colonies.size());
+    envs_.resize(model.colonies.size());
+    auto seed = [&](NameSet& set, const std::optional<Multiset>& ms, std::string_view e) {
+      set.insert(std::string(e));
+      if (ms) {
+        for (const auto& item : ms->items) set.insert(item.value);
+      }
+    };
+    seed(global_, model.global_env, "e");
+    seed(out_global_, model.out_global_env, "e");
+    in_global_.allow_anything();  // messages from other robots
+    for (std::size_t c = 0; c < model.colonies.size(); ++c) {
+      const auto& colony = model.colonies[c];
+      seed(envs_[c], colony.env, colony.e());
+      agents_[c].resize(colony.agents.size());
+      for (std::size_t a = 0; a < colony.agents.size(); ++a) {
+        for (const auto& item : colony.agents[a].objects.items) add_to_agent(c, a, item.value);
+      }
+    }
+  }
+
+  void run() {
+    while (!work_.empty()) {
+      const std::size_t id = work_.front();
+      work_.pop_front();
+      queued_[id] = false;
+      const Ref& p = programs_[id];
+      const bool runs = std::all_of(p.program->rules.begin(), p.program->rules.end(),
+                                    [&](const Rule& r) { return can_fire(p.c, p.a, r); });
+      if (!runs) continue;
+      for (const auto& r : p.program->rules) {
+        for (const SimpleRule* s : {&r.first, r.alternative ? &*r.alternative : nullptr}) {
+          if (s == nullptr || !can_fire(p.c, p.a, *s)) continue;
+          add_to_agent(p.c, p.a, s->rhs.value);
+          if (s->is_swap()) add(environment(p.c, info(s->kind).environment), s->lhs.value);
         }
       }
     }
   }
-  auto why = [&](std::size_t c, std::size_t a, const SimpleRule& r) {
-    const auto& agent = model.colonies[c].agents[a];
-    if (!flow.agents[c][a].may_contain(r.lhs.value)) {
-      return fmt::format("agent '{}' can never hold '{}'", agent.name.value, r.lhs.value);
+
+  bool can_fire(std::size_t c, std::size_t a, const SimpleRule& r) const {
+    if (!agents_[c][a].may_contain(r.lhs.value)) return false;
+    return !r.is_swap() || environment(c, info(r.kind).environment).may_contain(r.rhs.value);
+  }
+  bool can_fire(std::size_t c, std::size_t a, const Rule& r) const {
+    return can_fire(c, a, r.first) || (r.alternative && can_fire(c, a, *r.alternative));
+  }
+  std::string why_not(std::size_t c, std::size_t a, const SimpleRule& r) const {
+    if (!agents_[c][a].may_contain(r.lhs.value)) {
+      return fmt::format("agent '{}' can never hold '{}'", model_.colonies[c].agents[a].name.value, r.lhs.value);
     }
     return fmt::format("'{}' can never be in {}", r.rhs.value, to_string(info(r.kind).environment));
+  }
+
+ private:
+  struct Ref {
+    std::size_t c, a;
+    const Program* program;
   };
+
+  const NameSet& environment(std::size_t c, Environment env) const {
+    switch (env) {
+      case Environment::global: return global_;
+      case Environment::in_global: return in_global_;
+      case Environment::out_global: return out_global_;
+      case Environment::colony:
+      case Environment::none: break;
+    }
+    return envs_[c];
+  }
+  NameSet& environment(std::size_t c, Environment env) {
+    return const_cast<NameSet&>(static_cast<const Flow&>(*this).environment(c, env));
+  }
+
+  // Inserts `name`; when it is new, wakes the programs that may wait for it.
+  bool add(NameSet& set, const std::string& name) {
+    if (!set.insert(name)) return false;
+    if (wildcard_forms(name) != kWildcardNone) {
+      for (std::size_t i = 0; i < programs_.size(); ++i) enqueue(i);
+      return true;
+    }
+    if (auto it = waiting_.find(name); it != waiting_.end()) {
+      for (std::size_t i : it->second) enqueue(i);
+    }
+    for (std::size_t i : wildcard_programs_) enqueue(i);
+    return true;
+  }
+  void add_to_agent(std::size_t c, std::size_t a, const std::string& name) {
+    if (!add(agents_[c][a], name)) return;
+    for (const auto& input : options_.external_inputs) {
+      if (input.agent != model_.colonies[c].agents[a].name.value || !may_denote_same(input.request, name)) continue;
+      for (const auto& response : input.responses) add_to_agent(c, a, response);
+    }
+  }
+  void enqueue(std::size_t id) {
+    if (queued_[id]) return;
+    queued_[id] = true;
+    work_.push_back(id);
+  }
+
+  const Model& model_;
+  const ValidateOptions& options_;
+  std::vector<Ref> programs_;
+  std::unordered_map<std::string, std::vector<std::size_t>> waiting_;
+  std::vector<std::size_t> wildcard_programs_;
+  std::deque<std::size_t> work_;
+  std::vector<bool> queued_;
+  std::vector<std::vector<NameSet>> agents_;  // [colony][agent]
+  std::vector<NameSet> envs_;                 // [colony]
+  NameSet global_, in_global_, out_global_;
+};
+
+void check_impossible_programs(const Model& model, const ValidateOptions& options, Diagnostics& diagnostics) {
+  Flow flow(model, options);
+  flow.run();
   for (std::size_t c = 0; c < model.colonies.size(); ++c) {
     const auto& agents = model.colonies[c].agents;
     for (std::size_t a = 0; a < agents.size(); ++a) {
       for (const auto& program : agents[a].programs) {
         for (const auto& r : program.rules) {
-          if (can_fire(flow, c, a, r.first) || (r.alternative && can_fire(flow, c, a, *r.alternative))) continue;
-          std::string reason = why(c, a, r.first);
-          if (r.alternative) reason += fmt::format(", and {}", why(c, a, *r.alternative));
+          if (flow.can_fire(c, a, r)) continue;
+          std::string reason = flow.why_not(c, a, r.first);
+          if (r.alternative) reason += fmt::format(", and {}", flow.why_not(c, a, *r.alternative));
           diagnostics.warning("impossible-program", r.range,
                               fmt::format("this program of agent '{}' can never run: {}", agents[a].name.value,
                                           reason));
