@@ -38,21 +38,44 @@ void Diagnostics::promote_warnings(std::string_view prefix) {
 
 namespace {
 
+// Length of the valid UTF-8 sequence starting at `s[i]`, or 0.
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+  const auto b = static_cast<unsigned char>(s[i]);
+  const std::size_t n = b < 0x80 ? 1 : (b >> 5) == 0x6 ? 2 : (b >> 4) == 0xe ? 3 : (b >> 3) == 0x1e ? 4 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return 0;
+  }
+  return n;
+}
+
 // The source line, then a caret line that keeps the line's tabs so the caret
-// lands under the right character in any terminal.
+// lands under the right character in any terminal. Valid UTF-8 is shown as
+// is and takes one column; control characters and invalid bytes show as '?'.
 void append_excerpt(std::string& out, const SourceFile& file, const SourceRange& range) {
   const std::string_view line = file.line_text(range.begin.line);
-  // Control characters other than tab would garble a terminal; show them as '?'.
-  std::string shown;
-  shown.reserve(line.size());
-  for (char c : line) shown.push_back((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f ? '?' : c);
-  out += fmt::format("  {}\n  ", shown);
-  const std::size_t col = std::min<std::size_t>(range.begin.column - 1, line.size());
-  for (std::size_t i = 0; i < col; ++i) out.push_back(line[i] == '\t' ? '\t' : ' ');
-  out.push_back('^');
-  const std::size_t rest = std::min<std::size_t>(range.length, line.size() - col);
-  for (std::size_t i = 1; i < rest; ++i) out.push_back('~');
-  out.push_back('\n');
+  const std::size_t caret_begin = std::min<std::size_t>(range.begin.column - 1, line.size());
+  const std::size_t caret_end = std::min<std::size_t>(caret_begin + std::max<std::uint32_t>(range.length, 1), line.size());
+  std::string shown, marks;
+  for (std::size_t i = 0; i < line.size();) {
+    const std::size_t n = utf8_length(line, i);
+    const char c = line[i];
+    if (n == 1 && c == '\t') {
+      shown.push_back('\t');
+    } else if (n == 0 || (n == 1 && (static_cast<unsigned char>(c) < 0x20 || c == 0x7f))) {
+      shown.push_back('?');
+    } else {
+      shown.append(line.substr(i, n));
+    }
+    if (i < caret_begin) {
+      marks.push_back(c == '\t' ? '\t' : ' ');
+    } else if (i < caret_end) {
+      marks.push_back(i == caret_begin ? '^' : '~');
+    }
+    i += n == 0 ? 1 : n;
+  }
+  if (caret_begin >= line.size()) marks.push_back('^');  // at the end of the line
+  out += fmt::format("  {}\n  {}\n", shown, marks);
 }
 
 }  // namespace

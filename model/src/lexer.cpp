@@ -39,9 +39,15 @@ bool is_word_char(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '*' || c == '%';
 }
 
-std::string printable(char c) {
-  const auto u = static_cast<unsigned char>(c);
-  if (u >= 0x21 && u < 0x7f) return fmt::format("'{}'", c);
+// The character at text[i] for a message: itself when printable ASCII or a
+// valid UTF-8 sequence, else its byte value.
+std::string printable(std::string_view text, std::size_t i) {
+  const auto u = static_cast<unsigned char>(text[i]);
+  if (u >= 0x21 && u < 0x7f) return fmt::format("'{}'", text[i]);
+  const std::size_t n = (u >> 5) == 0x6 ? 2 : (u >> 4) == 0xe ? 3 : (u >> 3) == 0x1e ? 4 : 0;
+  bool valid = n != 0 && i + n <= text.size();
+  for (std::size_t k = 1; valid && k < n; ++k) valid = (static_cast<unsigned char>(text[i + k]) >> 6) == 0x2;
+  if (valid) return fmt::format("'{}'", text.substr(i, n));
   return fmt::format("byte 0x{:02x}", u);
 }
 
@@ -118,7 +124,7 @@ std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics) {
       diagnostics.error("lex-character", range(i, i + 1),
                         fmt::format("unexpected character {} (Lulu accepts only names, numbers, "
                                     "'= ; , ( ) {{ }} < > / -> <-> <=> <I=> <=O>' and '#' comments)",
-                                    printable(c)));
+                                    printable(text, i)));
       break;
     }
     const auto len = static_cast<std::uint32_t>(match->text.size());

@@ -36,6 +36,7 @@ class Parser {
     if (pos_ + 1 < tokens_.size()) ++pos_;
     return t;
   }
+  const Token& previous() const { return tokens_[pos_ == 0 ? 0 : pos_ - 1]; }
 
   static std::string describe(const Token& t) {
     switch (t.kind) {
@@ -61,12 +62,21 @@ class Parser {
   static SourceRange span(const SourceRange& from, const SourceRange& to) {
     return SourceRange{from.begin, to.begin.offset + to.length - from.begin.offset};
   }
-  SourceRange span_from(const SourceRange& from) const {
-    const Token& last = tokens_[pos_ == 0 ? 0 : pos_ - 1];
-    return span(from, last.range);
+  SourceRange span_from(const SourceRange& from) const { return span(from, previous().range); }
+  // The point just after the previous token: where a missing ';' belongs.
+  SourceRange after_previous() const {
+    const SourceRange& r = previous().range;
+    return SourceRange{file_.location(r.begin.offset + r.length), 1};
   }
 
   Name name_of(const Token& t) const { return Name{std::string(t.text), t.range}; }
+  // Index of the first '=' at or after `from` (tokens_.size() when none).
+  std::size_t next_assign(std::size_t from) const {
+    for (std::size_t i = from; i < tokens_.size(); ++i) {
+      if (tokens_[i].kind == TokenKind::assign) return i;
+    }
+    return tokens_.size();
+  }
 
   std::vector<Name> parse_names(std::string_view what, SourceRange& braces);
   NameList parse_name_list(std::string_view what);
@@ -80,8 +90,10 @@ class Parser {
   void parse_colony_body(Colony& colony);
   void parse_swarm_body(Model& model);
   void end_item(std::string_view what);
-  void lulu_cut(const Token& first, std::string_view block, std::string code, std::string what,
-                std::size_t skip_assign_at);
+  template <class IsItem>
+  bool skip_unknown(const Token& first, std::string_view block, std::string code, std::string subject,
+                    IsItem is_item);
+  [[noreturn]] void lost_definition(std::size_t assign, std::string why, const SourceRange& cause, std::string note);
   template <class T>
   bool check_duplicate(const std::optional<T>& existing, const Token& key);
 
@@ -89,37 +101,51 @@ class Parser {
   std::vector<Token> tokens_;
   Diagnostics& diagnostics_;
   std::size_t pos_ = 0;
-  bool cut_ = false;  // Lulu stopped reading at a stray token: no more definitions follow
+  bool cut_ = false;  // Lulu stopped reading at a ';' it did not expect: nothing more is defined
 };
 
-// `{ name, name, ... }`. Lulu collects the names and ignores the commas, so a
-// missing, doubled or trailing comma is a leniency.
+// `{ name, name, ... }`. Lulu collects the names up to the ';' that follows
+// and ignores commas and braces, so a missing, doubled or trailing comma and
+// a missing '}' are leniencies.
 std::vector<Name> Parser::parse_names(std::string_view what, SourceRange& braces) {
   const Token& open = expect(TokenKind::left_brace, fmt::format("'{{' to start {}", what));
   std::vector<Name> names;
+  std::vector<std::pair<SourceRange, std::string>> missing_commas;  // reported once the list is well closed
   bool comma_pending = false;  // a comma was read since the last name
   const Token* last_comma = nullptr;
   for (;;) {
     const Token& t = peek();
     if (t.kind == TokenKind::identifier) {
+      if (peek(1).kind == TokenKind::assign) {
+        auto& d = diagnostics_.error("syntax", after_previous(), fmt::format("missing '}}' at the end of {}", what));
+        d.notes.push_back(DiagnosticNote{open.range, "opened here"});
+        throw SyntaxError{};
+      }
       if (!names.empty() && !comma_pending) {
-        diagnostics_.warning("lenient-list-comma", t.range,
-                             fmt::format("missing ',' before '{}' in {} (Lulu accepts names without separators)",
-                                         t.text, what));
+        missing_commas.emplace_back(
+            t.range, fmt::format("missing ',' before '{}' in {} (Lulu accepts names without separators)", t.text, what));
       }
       names.push_back(name_of(advance()));
       comma_pending = false;
     } else if (t.kind == TokenKind::comma) {
       if (names.empty() || comma_pending) {
-        diagnostics_.warning("lenient-extra-comma", t.range,
-                             fmt::format("extra ',' in {} (Lulu ignores it)", what));
+        diagnostics_.warning("lenient-extra-comma", t.range, fmt::format("extra ',' in {} (Lulu ignores it)", what));
       }
       last_comma = &advance();
       comma_pending = true;
-    } else if (t.kind == TokenKind::right_brace) {
+    } else if (t.kind == TokenKind::right_brace || t.kind == TokenKind::semicolon) {
+      for (auto& [range, message] : missing_commas) diagnostics_.warning("lenient-list-comma", range, std::move(message));
       if (comma_pending && !names.empty()) {
         diagnostics_.warning("lenient-trailing-comma", last_comma->range,
                              fmt::format("trailing ',' at the end of {} (Lulu ignores it)", what));
+      }
+      if (t.kind == TokenKind::semicolon) {
+        // Lulu's list ends at the ';' anyway; the ';' stays for the item.
+        auto& d = diagnostics_.warning("lenient-missing-brace", after_previous(),
+                                       fmt::format("missing '}}' at the end of {} (Lulu ends the list at the ';')", what));
+        d.notes.push_back(DiagnosticNote{open.range, "opened here"});
+        braces = span_from(open.range);
+        return names;
       }
       braces = span(open.range, advance().range);
       return names;
@@ -191,7 +217,8 @@ Rule Parser::parse_rule() {
     advance();
     rule.alternative = parse_simple_rule();
     if (at(TokenKind::slash)) {
-      fail("syntax", peek().range, "a checking rule has exactly two rules ('r1 / r2'); Lulu cannot read a third");
+      fail("syntax", peek().range,
+           "a checking rule has exactly two rules ('r1 / r2'); Lulu would garble a third into the second");
     }
   }
   rule.range = span(rule.first.range, rule.alternative ? rule.alternative->range : rule.first.range);
@@ -201,7 +228,9 @@ Rule Parser::parse_rule() {
 Program Parser::parse_program() {
   Program program;
   const Token& open = expect(TokenKind::less, "'<' to start a program");
-  if (at(TokenKind::greater)) fail("empty-program", span(open.range, peek().range), "empty program: a program needs at least one rule");
+  if (at(TokenKind::greater)) {
+    fail("empty-program", span(open.range, peek().range), "empty program: a program needs at least one rule");
+  }
   for (;;) {
     program.rules.push_back(parse_rule());
     if (at(TokenKind::comma)) {
@@ -220,9 +249,12 @@ Agent Parser::parse_agent(const Name& name) {
   Agent agent;
   agent.name = name;
   const std::string what = fmt::format("the objects of agent '{}'", name.value);
-  expect(TokenKind::left_paren, fmt::format("'(' to start agent '{}'", name.value));
+  const Token& open = expect(TokenKind::left_paren, fmt::format("'(' to start agent '{}'", name.value));
   agent.objects = parse_multiset(what);
-  expect(TokenKind::semicolon, fmt::format("';' after {}", what));
+  if (!at(TokenKind::semicolon)) {
+    fail("syntax", after_previous(), fmt::format("expected ';' after {}, found {}", what, describe(peek())));
+  }
+  advance();
   bool comma_pending = false;
   const Token* last_comma = nullptr;
   for (;;) {
@@ -243,13 +275,21 @@ Agent Parser::parse_agent(const Name& name) {
       }
       last_comma = &advance();
       comma_pending = true;
-    } else if (t.kind == TokenKind::right_paren) {
+    } else if (t.kind == TokenKind::right_paren || t.kind == TokenKind::semicolon) {
       if (comma_pending && !agent.programs.empty()) {
         diagnostics_.warning("lenient-trailing-comma", last_comma->range,
                              fmt::format("trailing ',' after the last program of agent '{}' (Lulu ignores it)",
                                          name.value));
       }
-      advance();
+      if (t.kind == TokenKind::semicolon) {
+        // Lulu's agent ends at the ';'; the ';' stays to end the item.
+        auto& d = diagnostics_.warning(
+            "lenient-missing-paren", after_previous(),
+            fmt::format("missing ')' at the end of agent '{}' (Lulu ends the agent at the ';')", name.value));
+        d.notes.push_back(DiagnosticNote{open.range, "opened here"});
+      } else {
+        advance();
+      }
       break;
     } else {
       fail_expected(fmt::format("'<' (a program), ',' or ')' in agent '{}'", name.value));
@@ -264,39 +304,80 @@ Agent Parser::parse_agent(const Name& name) {
   return agent;
 }
 
+// Every item ends with ';'. Lulu reads an item up to its ';', so an item
+// whose ';' is missing before the block's '}' runs on into what follows:
+// harmless when nothing after it defines anything, an error otherwise.
 void Parser::end_item(std::string_view what) {
-  expect(TokenKind::semicolon, fmt::format("';' after {}", what));
+  if (at(TokenKind::semicolon)) {
+    advance();
+    return;
+  }
+  if (at(TokenKind::right_brace)) {
+    const SourceRange where = after_previous();
+    const std::size_t assign = next_assign(pos_);
+    if (assign != tokens_.size()) {
+      lost_definition(assign, fmt::format("the ';' after {} is missing, so Lulu reads on into what follows", what),
+                      where, "the ';' is missing here");
+    }
+    diagnostics_.warning("lenient-missing-semicolon", where,
+                         fmt::format("missing ';' after {} (Lulu reads on to the next ';', which defines nothing "
+                                     "more here)",
+                                     what));
+    return;
+  }
+  fail("syntax", after_previous(), fmt::format("expected ';' after {}, found {}", what, describe(peek())));
 }
 
-// Lulu reads a block as `key = value;` items and ends the block at the
-// first ';' that is not part of an item it knows. Tokens it does not know
-// are skipped, and every enclosing block then also ends at its next ';'. So
-// from `first` on, Lulu defines nothing more: if the rest of the file holds
-// a definition (an '='), Lulu would silently drop it and that is an error;
-// otherwise the skipped tokens are reported and the parse ends there, with
-// the model exactly as Lulu has it.
-void Parser::lulu_cut(const Token& first, std::string_view block, std::string code, std::string what,
-                      std::size_t skip_assign_at) {
-  std::size_t end = pos_;
-  while (tokens_[end].kind != TokenKind::semicolon && tokens_[end].kind != TokenKind::end_of_file) ++end;
-  const SourceRange skipped = span(first.range, tokens_[end].kind == TokenKind::semicolon
-                                                    ? tokens_[end].range
-                                                    : tokens_[end == pos_ ? end : end - 1].range);
-  for (std::size_t i = pos_; i < tokens_.size(); ++i) {
-    if (tokens_[i].kind != TokenKind::assign || i == skip_assign_at) continue;
-    const Token& lost = i > 0 && tokens_[i - 1].kind == TokenKind::identifier ? tokens_[i - 1] : tokens_[i];
-    auto& d = diagnostics_.error(
-        "lulu-stops-reading", lost.range,
-        fmt::format("this definition would be ignored: Lulu stops reading {} at {} on line {} and defines "
-                    "nothing after it",
-                    block, what, first.range.begin.line));
-    d.notes.push_back(DiagnosticNote{first.range, fmt::format("{} starts here", what)});
-    throw SyntaxError{};
+void Parser::lost_definition(std::size_t assign, std::string why, const SourceRange& cause, std::string note) {
+  const Token& lost = assign > 0 && tokens_[assign - 1].kind == TokenKind::identifier ? tokens_[assign - 1]
+                                                                                     : tokens_[assign];
+  auto& d = diagnostics_.error("lulu-stops-reading", lost.range,
+                               fmt::format("Lulu would not read this definition of '{}' where it stands: {}",
+                                           lost.text, why));
+  d.notes.push_back(DiagnosticNote{cause, std::move(note)});
+  throw SyntaxError{};
+}
+
+// Lulu reads a block as `key = value;` items it knows, ignores every other
+// token (braces included), and ends the block at the first ';' that no item
+// consumed. So the tokens from `first` on are skipped up to the next item
+// Lulu knows or this block's own closing '}' (parsing goes on there: returns
+// false), or up to a ';' (Lulu ends the block there: returns true). After
+// such a ';' the enclosing blocks no longer line up with the text, so a
+// later definition (an '=') is an error rather than a guess.
+template <class IsItem>
+bool Parser::skip_unknown(const Token& first, std::string_view block, std::string code, std::string subject,
+                          IsItem is_item) {
+  const std::size_t start = static_cast<std::size_t>(&first - tokens_.data());
+  int depth = 0;
+  for (std::size_t i = pos_;; ++i) {
+    const Token& t = tokens_[i];
+    if (t.kind == TokenKind::left_brace) ++depth;
+    const bool closes_block = t.kind == TokenKind::right_brace && depth == 0;
+    if (t.kind == TokenKind::right_brace && depth > 0) --depth;
+    const bool item = i > start && t.kind == TokenKind::identifier && tokens_[i + 1].kind == TokenKind::assign &&
+                      is_item(i);
+    if (item || closes_block) {
+      diagnostics_.warning(std::move(code), span(first.range, tokens_[i - 1].range),
+                           fmt::format("{} in {}: Lulu ignores it", subject, block));
+      pos_ = i;
+      return false;
+    }
+    if (t.kind != TokenKind::semicolon && t.kind != TokenKind::end_of_file) continue;
+    const std::size_t assign = next_assign(i);
+    if (assign != tokens_.size()) {
+      lost_definition(assign,
+                      fmt::format("it ends {} at the ';' after the {} on line {}", block, subject,
+                                  first.range.begin.line),
+                      first.range, fmt::format("the {} is here", subject));
+    }
+    const Token& last = t.kind == TokenKind::end_of_file ? tokens_[i - 1] : t;
+    diagnostics_.warning(std::move(code), span(first.range, last.range),
+                         fmt::format("{} in {}: Lulu skips it and ends {} at the next ';'", subject, block, block));
+    pos_ = tokens_.size() - 1;
+    cut_ = true;
+    return true;
   }
-  diagnostics_.warning(std::move(code), skipped,
-                       fmt::format("{}: Lulu skips everything up to the next ';' and ends {} there", what, block));
-  pos_ = tokens_.size() - 1;
-  cut_ = true;
 }
 
 template <class T>
@@ -308,10 +389,23 @@ bool Parser::check_duplicate(const std::optional<T>& existing, const Token& key)
 }
 
 constexpr std::string_view kColonyKeys[] = {"A", "e", "f", "n", "env", "B"};
+constexpr std::string_view kSwarmKeys[] = {"global_env", "in_global_env", "out_global_env", "C"};
+
+template <std::size_t N>
+bool is_key(const std::string_view (&keys)[N], std::string_view word) {
+  return std::find(std::begin(keys), std::end(keys), word) != std::end(keys);
+}
 
 void Parser::parse_colony_body(Colony& colony) {
   const std::string block = fmt::format("colony '{}'", colony.name.value);
   const Token& open = expect(TokenKind::left_brace, fmt::format("'{{' to start {}", block));
+  // What Lulu reads as an item of a colony: its keys, and the agents B names
+  // (or anything written as an agent, which validation then checks against B).
+  auto is_item = [&](std::size_t i) {
+    const std::string_view word = tokens_[i].text;
+    return is_key(kColonyKeys, word) || (colony.agent_names && colony.agent_names->contains(word)) ||
+           tokens_[i + 2].kind == TokenKind::left_paren;
+  };
   for (;;) {
     const Token& t = peek();
     if (t.kind == TokenKind::right_brace) {
@@ -319,20 +413,28 @@ void Parser::parse_colony_body(Colony& colony) {
       return;
     }
     if (t.kind == TokenKind::end_of_file) {
-      auto& d = diagnostics_.error("syntax", t.range, fmt::format("missing '}}' at the end of {}", block));
+      auto& d = diagnostics_.warning("lenient-missing-brace", after_previous(),
+                                     fmt::format("missing '}}' at the end of {} (Lulu ends it at the end of the file)",
+                                                 block));
       d.notes.push_back(DiagnosticNote{open.range, "opened here"});
-      throw SyntaxError{};
-    }
-    if (t.kind != TokenKind::identifier || peek(1).kind != TokenKind::assign) {
-      lulu_cut(t, block, "lenient-stray-tokens", fmt::format("stray {} in {}", describe(t), block), tokens_.size());
+      colony.range = span_from(colony.name.range);
+      cut_ = true;
       return;
     }
+    if (t.kind == TokenKind::identifier && is_key(kColonyKeys, t.text) && peek(1).kind != TokenKind::assign) {
+      fail("syntax", peek(1).range, fmt::format("expected '=' after '{}', found {}", t.text, describe(peek(1))));
+    }
+    if (t.kind != TokenKind::identifier || peek(1).kind != TokenKind::assign) {
+      if (skip_unknown(t, block, "lenient-stray-tokens", fmt::format("stray {}", describe(t)), is_item)) {
+        colony.range = span_from(colony.name.range);
+        return;
+      }
+      continue;
+    }
     const Token& key = advance();
-    const std::size_t assign_at = pos_;
     advance();  // '='
     const std::string_view k = key.text;
-    const bool reserved = std::find(std::begin(kColonyKeys), std::end(kColonyKeys), k) != std::end(kColonyKeys);
-    if (reserved && at(TokenKind::left_paren)) {
+    if (is_key(kColonyKeys, k) && at(TokenKind::left_paren)) {
       fail("reserved-agent-name", key.range,
            fmt::format("'{}' is a colony key and cannot name an agent (Lulu would read this as the key)", k));
     }
@@ -357,21 +459,29 @@ void Parser::parse_colony_body(Colony& colony) {
       const bool dup = check_duplicate(colony.agent_names, key);
       auto list = parse_name_list(fmt::format("the agent list B of {}", block));
       if (!dup) colony.agent_names = std::move(list);
-    } else if (at(TokenKind::left_paren)) {
+    } else if (at(TokenKind::left_paren) || (colony.agent_names && colony.agent_names->contains(k))) {
       colony.agents.push_back(parse_agent(name_of(key)));
       end_item(fmt::format("agent '{}'", k));
       continue;
     } else {
-      lulu_cut(key, block, "lenient-unknown-key", fmt::format("unknown key '{}' in {}", k, block), assign_at);
-      return;
+      if (skip_unknown(key, block, "lenient-unknown-key", fmt::format("unknown key '{}'", k), is_item)) {
+        colony.range = span_from(colony.name.range);
+        return;
+      }
+      continue;
     }
-    end_item(fmt::format("'{}'", k));
+    end_item(fmt::format("the value of '{}'", k));
   }
 }
 
 void Parser::parse_swarm_body(Model& model) {
   const std::string block = "the P swarm";
   const Token& open = expect(TokenKind::left_brace, "'{' to start the P swarm");
+  auto is_item = [&](std::size_t i) {
+    const std::string_view word = tokens_[i].text;
+    return is_key(kSwarmKeys, word) || (model.colony_names && model.colony_names->contains(word)) ||
+           tokens_[i + 2].kind == TokenKind::left_brace;
+  };
   for (;;) {
     const Token& t = peek();
     if (t.kind == TokenKind::right_brace) {
@@ -379,16 +489,22 @@ void Parser::parse_swarm_body(Model& model) {
       return;
     }
     if (t.kind == TokenKind::end_of_file) {
-      auto& d = diagnostics_.error("syntax", t.range, "missing '}' at the end of the P swarm");
+      auto& d = diagnostics_.warning("lenient-missing-brace", after_previous(),
+                                     "missing '}' at the end of the P swarm (Lulu ends it at the end of the file)");
       d.notes.push_back(DiagnosticNote{open.range, "opened here"});
-      throw SyntaxError{};
-    }
-    if (t.kind != TokenKind::identifier || peek(1).kind != TokenKind::assign) {
-      lulu_cut(t, block, "lenient-stray-tokens", fmt::format("stray {} in the P swarm", describe(t)), tokens_.size());
+      cut_ = true;
       return;
     }
+    if (t.kind == TokenKind::identifier && is_key(kSwarmKeys, t.text) && peek(1).kind != TokenKind::assign) {
+      fail("syntax", peek(1).range, fmt::format("expected '=' after '{}', found {}", t.text, describe(peek(1))));
+    }
+    if (t.kind != TokenKind::identifier || peek(1).kind != TokenKind::assign) {
+      if (skip_unknown(t, block, "lenient-stray-tokens", fmt::format("stray {}", describe(t)), is_item)) {
+        return;
+      }
+      continue;
+    }
     const Token& key = advance();
-    const std::size_t assign_at = pos_;
     advance();  // '='
     const std::string_view k = key.text;
     if (k == "global_env" || k == "in_global_env" || k == "out_global_env") {
@@ -400,7 +516,7 @@ void Parser::parse_swarm_body(Model& model) {
       const bool dup = check_duplicate(model.colony_names, key);
       auto list = parse_name_list("the colony list C");
       if (!dup) model.colony_names = std::move(list);
-    } else if (at(TokenKind::left_brace)) {
+    } else if (at(TokenKind::left_brace) || (model.colony_names && model.colony_names->contains(k))) {
       Colony colony;
       colony.name = name_of(key);
       parse_colony_body(colony);
@@ -409,10 +525,12 @@ void Parser::parse_swarm_body(Model& model) {
       end_item(fmt::format("colony '{}'", k));
       continue;
     } else {
-      lulu_cut(key, block, "lenient-unknown-key", fmt::format("unknown key '{}' in the P swarm", k), assign_at);
-      return;
+      if (skip_unknown(key, block, "lenient-unknown-key", fmt::format("unknown key '{}'", k), is_item)) {
+        return;
+      }
+      continue;
     }
-    end_item(fmt::format("'{}'", k));
+    end_item(fmt::format("the value of '{}'", k));
   }
 }
 
@@ -434,8 +552,18 @@ Model Parser::parse_file() {
   if (cut_) return model;
   if (at(TokenKind::semicolon)) advance();
   if (!at(TokenKind::end_of_file)) {
-    fail("syntax", peek().range,
-         fmt::format("unexpected {} after the end of the model (Lulu reads one model per file)", describe(peek())));
+    // Lulu ignores tokens after the model unless they define another model,
+    // which then replaces the first.
+    const Token& first = peek();
+    const std::size_t assign = next_assign(pos_);
+    if (assign != tokens_.size()) {
+      fail("syntax", first.range,
+           fmt::format("unexpected {} after the end of the model (a Lulu file holds one model; Lulu would keep "
+                       "only the last)",
+                       describe(first)));
+    }
+    diagnostics_.warning("lenient-trailing-tokens", span(first.range, tokens_[tokens_.size() - 2].range),
+                         "tokens after the end of the model: Lulu ignores them");
   }
   return model;
 }

@@ -269,7 +269,7 @@ class AlphabetCheck {
   AlphabetCheck(const Colony& colony, Diagnostics& diagnostics) : colony_(colony), diagnostics_(diagnostics) {
     for (const auto& item : colony.alphabet->items) alphabet_.insert(item.value);
     exempt_.insert(std::string(colony.e()));
-    if (colony.final_object) exempt_.insert(colony.final_object->value);
+    exempt_.insert(std::string(colony.f()));
   }
   void use(const Name& object) {
     if (exempt_.contains(object.value) || alphabet_.may_contain(object.value)) return;
@@ -290,8 +290,14 @@ class AlphabetCheck {
 
 void validate_colony(const Model& model, const Colony& colony, Diagnostics& diagnostics) {
   const std::string desc = fmt::format("colony '{}'", colony.name.value);
-  if (!colony.elementary) diagnostics.error("missing-key", colony.name.range, fmt::format("{} does not declare 'e'", desc));
-  if (!colony.final_object) diagnostics.error("missing-key", colony.name.range, fmt::format("{} does not declare 'f'", desc));
+  if (!colony.elementary) {
+    diagnostics.warning("lenient-default-key", colony.name.range,
+                        fmt::format("{} does not declare 'e'; Lulu takes 'e = e;'", desc));
+  }
+  if (!colony.final_object) {
+    diagnostics.warning("lenient-default-key", colony.name.range,
+                        fmt::format("{} does not declare 'f'; Lulu takes 'f = f;'", desc));
+  }
   if (!colony.capacity) {
     diagnostics.error("missing-key", colony.name.range, fmt::format("{} does not declare its capacity 'n'", desc));
   } else if (colony.capacity->value == 0) {
@@ -380,7 +386,7 @@ void validate(const Model& model, Diagnostics& diagnostics, const ValidateOption
       for (const auto& colony : model.colonies) {
         if (!colony.alphabet) continue;
         any_alphabet = true;
-        if (item.value == colony.e() || (colony.final_object && item.value == colony.final_object->value)) declared = true;
+        if (item.value == colony.e() || item.value == colony.f()) declared = true;
         for (const auto& a : colony.alphabet->items) declared = declared || may_denote_same(a.value, item.value);
       }
       if (any_alphabet && !declared && reported.insert(item.value).second) {
@@ -389,7 +395,8 @@ void validate(const Model& model, Diagnostics& diagnostics, const ValidateOption
       }
     }
   }
-  check_impossible_programs(model, options, diagnostics);
+  // On a model with errors the analysis would only repeat them in other words.
+  if (!diagnostics.has_errors()) check_impossible_programs(model, options, diagnostics);
 }
 
 }  // namespace xpmc::model

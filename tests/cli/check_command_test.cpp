@@ -58,11 +58,11 @@ TEST(CheckCommand, PrintGivesCanonicalLuluThatChecksAgain) {
 }
 
 TEST(CheckCommand, ErrorsGoToStderrWithLocationAndExit2) {
-  const auto path = write_temp("bad.lulu", "pi = {\n    n = 2\n}\n");
+  const auto path = write_temp("bad.lulu", "pi = {\n    n = 2\n    B = {x};\n}\n");
   const CheckRun r = check({.file = path.string()});
   EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
   EXPECT_EQ(r.out, "");
-  EXPECT_NE(r.err.find(path.string() + ":3:1: error: expected ';' after 'n', found '}'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(path.string() + ":2:10: error: expected ';' after the value of 'n', found name 'B'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("1 error, 0 warnings"), std::string::npos) << r.err;
 }
 
@@ -106,8 +106,14 @@ TEST(CheckCommand, JsonReportsErrorsWithExit2) {
   EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["status"], "error");
-  EXPECT_GE(j["errors"].get<int>(), 3);  // e, f and B missing
-  for (const auto& d : j["diagnostics"]) EXPECT_TRUE(d.contains("location"));
+  EXPECT_EQ(j["errors"], 1);    // B missing
+  EXPECT_EQ(j["warnings"], 3);  // e and f defaulted, no alphabet
+  bool found = false;
+  for (const auto& d : j["diagnostics"]) {
+    EXPECT_TRUE(d.contains("location"));
+    found = found || (d["severity"] == "error" && d["code"] == "missing-key");
+  }
+  EXPECT_TRUE(found) << r.out;
 }
 
 TEST(CheckCommand, UnreadableFileIsBadInput) {

@@ -121,8 +121,9 @@ struct Colony {
   SourceRange range;
 
   const Agent* find_agent(std::string_view agent) const;
-  /// `e` as declared, or "e" when undeclared.
+  /// `e` and `f` as declared, or Lulu's defaults "e" and "f" when undeclared.
   std::string_view e() const { return elementary ? std::string_view(elementary->value) : std::string_view("e"); }
+  std::string_view f() const { return final_object ? std::string_view(final_object->value) : std::string_view("f"); }
 
   friend bool operator==(const Colony& a, const Colony& b) {
     return a.name == b.name && a.alphabet == b.alphabet && a.elementary == b.elementary &&
