@@ -1,0 +1,12 @@
+# Unit tests of the model library (lexer, parser, printer, validation,
+# wildcards, summary) and the per-file facts of the Lulu corpus.
+xpmc_test(model_test
+  SOURCES
+    lexer_test.cpp
+    parser_test.cpp
+    printer_test.cpp
+    validate_test.cpp
+    wildcard_test.cpp
+    summary_test.cpp
+    corpus_test.cpp
+  LIBS xpmc::model)
