@@ -3,7 +3,6 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -31,16 +30,19 @@ std::optional<SourceFile> read_source_file(const std::filesystem::path& path, st
     error = fmt::format("cannot read '{}': {}", path.string(), std::strerror(errno));
     return std::nullopt;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Read in chunks up to the limit, so a device or pipe that never ends
+  // (/dev/zero, a FIFO) is refused instead of exhausting memory.
+  std::string s;
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    s.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (s.size() > kMaxSourceBytes) {
+      error = fmt::format("cannot read '{}': larger than the {} MiB limit", path.string(), kMaxSourceBytes >> 20);
+      return std::nullopt;
+    }
+  }
   if (in.bad()) {
     error = fmt::format("cannot read '{}': read error", path.string());
-    return std::nullopt;
-  }
-  std::string s = std::move(text).str();
-  if (s.size() > kMaxSourceBytes) {
-    error = fmt::format("cannot read '{}': {} bytes is larger than the {} MiB limit", path.string(), s.size(),
-                        kMaxSourceBytes >> 20);
     return std::nullopt;
   }
   return SourceFile(path.string(), std::move(s));

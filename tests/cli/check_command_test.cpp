@@ -123,6 +123,10 @@ TEST(CheckCommand, UnreadableFileIsBadInput) {
   const CheckRun d = check({.file = std::filesystem::temp_directory_path().string()});
   EXPECT_EQ(d.code, xpmc::cli::kExitBadInput);
   EXPECT_NE(d.err.find("is a directory"), std::string::npos) << d.err;
+  // An endless input is cut off at the size limit, not read until memory runs out.
+  const CheckRun z = check({.file = "/dev/zero"});
+  EXPECT_EQ(z.code, xpmc::cli::kExitBadInput);
+  EXPECT_NE(z.err.find("larger than the 64 MiB limit"), std::string::npos) << z.err;
 }
 
 }  // namespace
