@@ -20,8 +20,9 @@ void print_colony(std::string& out, const Colony& colony, const std::string& ind
   const std::string in = indent + "    ";
   out += fmt::format("{}{} = {{\n", indent, colony.name.value);
   if (colony.alphabet) out += fmt::format("{}A = {};\n", in, braces(colony.alphabet->items));
-  if (colony.elementary) out += fmt::format("{}e = {};\n", in, colony.elementary->value);
-  if (colony.final_object) out += fmt::format("{}f = {};\n", in, colony.final_object->value);
+  // Always explicit: an undeclared e or f is Lulu's default 'e' or 'f'.
+  out += fmt::format("{}e = {};\n", in, colony.e());
+  out += fmt::format("{}f = {};\n", in, colony.f());
   if (colony.capacity) out += fmt::format("{}n = {};\n", in, colony.capacity->value);
   if (colony.env) out += fmt::format("{}env = {};\n", in, braces(colony.env->items));
   if (colony.agent_names) out += fmt::format("{}B = {};\n", in, braces(colony.agent_names->items));

@@ -98,9 +98,13 @@ TEST(PrinterTest, ExactTextOfSmallSwarm) {
             "}\n");
 }
 
-TEST(PrinterTest, AbsentKeysAreNotPrinted) {
+// Absent keys are not printed, except e and f: Lulu takes 'e' and 'f' when
+// they are undeclared, and the canonical form says so.
+TEST(PrinterTest, AbsentKeysAreNotPrintedButEAndFAreExplicit) {
   const Model m = parse_ok("pi = { n = 1; }");
-  EXPECT_EQ(print(m), "pi = {\n    n = 1;\n}\n");
+  EXPECT_EQ(print(m), "pi = {\n    e = e;\n    f = f;\n    n = 1;\n}\n");
+  EXPECT_TRUE(m == parse_ok(print(m)));
+  EXPECT_FALSE(m == parse_ok("pi = { e = z; n = 1; }"));
   const Model s = parse_ok("pswarm = { C = {}; }");
   EXPECT_EQ(print(s), "pswarm = {\n    C = {};\n}\n");
 }

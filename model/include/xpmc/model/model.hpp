@@ -126,8 +126,9 @@ struct Colony {
   std::string_view f() const { return final_object ? std::string_view(final_object->value) : std::string_view("f"); }
 
   friend bool operator==(const Colony& a, const Colony& b) {
-    return a.name == b.name && a.alphabet == b.alphabet && a.elementary == b.elementary &&
-           a.final_object == b.final_object && a.capacity == b.capacity && a.env == b.env &&
+    // e and f compare as Lulu reads them: undeclared means 'e' and 'f'.
+    return a.name == b.name && a.alphabet == b.alphabet && a.e() == b.e() && a.f() == b.f() &&
+           a.capacity == b.capacity && a.env == b.env &&
            a.agent_names == b.agent_names && a.agents == b.agents;
   }
 };

@@ -12,7 +12,8 @@ namespace xpmc::model {
 /// commas everywhere Lulu's own examples put them, keys in the order
 /// A, e, f, n, env, B, then the agents (and global_env, in_global_env,
 /// out_global_env, C, then the colonies for a swarm). Keys the model does not
-/// have are not printed.
+/// have are not printed, except `e` and `f`, which are printed with Lulu's
+/// defaults when undeclared.
 std::string print(const Model& model);
 
 std::string print(const SimpleRule& rule);
