@@ -1,11 +1,14 @@
 #include "check_command.hpp"
 
+#include <optional>
 #include <ostream>
+#include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "exit_codes.hpp"
+#include "xpmc/model/expand.hpp"
 #include "xpmc/model/load.hpp"
 #include "xpmc/model/printer.hpp"
 #include "xpmc/model/summary.hpp"
@@ -138,6 +141,9 @@ CLI::App* add_check_command(CLI::App& app, CheckOptions& options) {
   cmd->add_flag("--strict", options.strict, "Treat every Lulu leniency as an error");
   cmd->add_flag("--print", options.print, "Print the model as canonical Lulu instead of the summary");
   cmd->add_flag("--json", options.json, "Print a JSON document instead of text");
+  cmd->add_flag("--expand", options.expand,
+                "Print the model as canonical Lulu with its wildcards expanded (see --robots, --id, --wildcards)");
+  add_expansion_options(cmd, options.expansion);
   return cmd;
 }
 
@@ -153,7 +159,22 @@ int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err)
     return kExitBadInput;
   }
   const model::LoadResult result = model::load(*source, [&] { model::LoadOptions o; o.strict = options.strict; return o; }());
-  const bool ok = result.ok();
+  bool ok = result.ok();
+  std::optional<model::Model> expanded;
+  model::ExpandOptions used;
+  std::ostringstream expand_err;
+  if (ok && options.expand) {
+    expanded.emplace();
+    if (!expand_model(*result.model, *source, options.expansion, *expanded, used, expand_err)) {
+      expanded.reset();
+      ok = false;
+    }
+  }
+  const auto expanded_text = [&] {
+    return fmt::format("# expanded by xpmc: robot ids 0..{}, own id {}, '*' takes {}\n", used.robots - 1, used.own_id,
+                       model::to_string(used.flavour)) +
+           model::print(*expanded);
+  };
   if (options.json) {
     nlohmann::json j = {{"file", options.file},
                         {"status", ok ? "ok" : "error"},
@@ -163,16 +184,23 @@ int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err)
                         {"diagnostics", diagnostics_json(result.diagnostics, options.file)}};
     if (result.model) j["model"] = summary_json(model::summarize(*result.model));
     if (ok && options.print) j["canonical"] = model::print(*result.model);
+    if (expanded) {
+      j["expanded"] = expanded_text();
+      j["expansion"] = {{"robots", used.robots}, {"id", used.own_id}, {"wildcards", model::to_string(used.flavour)}};
+    }
+    if (!expand_err.str().empty()) j["expand_error"] = expand_err.str();
     out << j.dump(2) << "\n";
     return ok ? kExitHolds : kExitBadInput;
   }
-  err << model::render(result.diagnostics, *source);
+  err << model::render(result.diagnostics, *source) << expand_err.str();
   if (!ok) {
     err << fmt::format("{}: {}, {}\n", options.file, plural(result.diagnostics.error_count(), "error"),
                        plural(result.diagnostics.warning_count(), "warning"));
     return kExitBadInput;
   }
-  if (options.print) {
+  if (expanded) {
+    out << expanded_text();
+  } else if (options.print) {
     out << model::print(*result.model);
   } else {
     print_summary(model::summarize(*result.model), result.diagnostics, options.file, out);

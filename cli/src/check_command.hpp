@@ -7,6 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "model_input.hpp"
+
 namespace xpmc::cli {
 
 struct CheckOptions {
@@ -14,6 +16,8 @@ struct CheckOptions {
   bool strict = false;
   bool print = false;
   bool json = false;
+  bool expand = false;  // print the model with its wildcards expanded
+  ExpansionOptions expansion{};
 };
 
 /// Registers the `check` subcommand; `options` is filled when it is parsed.

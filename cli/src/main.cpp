@@ -5,6 +5,7 @@
 
 #include "check_command.hpp"
 #include "exit_codes.hpp"
+#include "simulate_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"xpmc: verifier of P colony / XP colony robot controllers written in Lulu"};
@@ -13,6 +14,8 @@ int main(int argc, char** argv) {
 
   xpmc::cli::CheckOptions check;
   CLI::App* check_cmd = xpmc::cli::add_check_command(app, check);
+  xpmc::cli::SimulateOptions simulate;
+  CLI::App* simulate_cmd = xpmc::cli::add_simulate_command(app, simulate);
 
   try {
     app.parse(argc, argv);
@@ -27,5 +30,6 @@ int main(int argc, char** argv) {
     return xpmc::cli::kExitBadInput;
   }
   if (check_cmd->parsed()) return xpmc::cli::run_check(check, std::cout, std::cerr);
+  if (simulate_cmd->parsed()) return xpmc::cli::run_simulate(simulate, std::cout, std::cerr);
   return xpmc::cli::kExitBadInput;
 }

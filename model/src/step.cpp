@@ -1,0 +1,475 @@
+#include "xpmc/model/step.hpp"
+
+#include <algorithm>
+
+namespace xpmc::model {
+
+std::string_view to_string(StepStatus status) noexcept {
+  switch (status) {
+    case StepStatus::finished: return "finished";
+    case StepStatus::halted: return "halted";
+    case StepStatus::error: return "error";
+  }
+  return "?";
+}
+
+std::uint64_t Random::below(std::uint64_t bound) {
+  // Rejection sampling on the top of the range: unbiased, and the same
+  // sequence wherever std::mt19937_64 is (the standard fixes it).
+  const std::uint64_t limit = ~std::uint64_t{0} - (~std::uint64_t{0} % bound);
+  std::uint64_t x = engine_();
+  while (x >= limit) x = engine_();
+  return x % bound;
+}
+
+Stepper::Stepper(const CompiledModel& model, Mode mode) : model_(model), mode_(mode) {
+  options_.resize(model.programs().size());
+  option_count_.assign(model.agents().size(), 0);
+  choice_.resize(model.agents().size());
+  std::uint32_t max_capacity = 0;
+  for (const auto& a : model.agents()) max_capacity = std::max(max_capacity, a.capacity);
+  lhs_scratch_.resize(max_capacity);
+  req_scratch_.resize(max_capacity);
+  sets_.resize(model.colonies().size());
+  set_count_.assign(model.colonies().size(), 0);
+  set_scratch_.resize(model.agents().size());
+  level_state_.resize(model.colonies().size());
+  for (auto& c : level_state_) c.words.resize(model.word_count());
+  remaining_.words.resize(model.word_count());
+}
+
+bool Stepper::in_agent(const CompiledAgent& agent, const Configuration& c, ObjectId object) const {
+  const auto* begin = c.words.data() + agent.first_slot;
+  return std::find(begin, begin + agent.capacity, object) != begin + agent.capacity;
+}
+
+bool Stepper::present(const CompiledSimpleRule& rule, const Configuration& c) const {
+  return rule.rhs == model_.elementary_of(rule.env) || c.words[model_.env_word(rule.env, rule.rhs)] != 0;
+}
+
+bool Stepper::applicable_alone(const CompiledAgent& agent, const CompiledSimpleRule& rule,
+                               const Configuration& c) const {
+  return in_agent(agent, c, rule.lhs) && (!rule.is_swap() || present(rule, c));
+}
+
+// semantics.md section 4: selects each rule (a checking rule's alternative
+// on the snapshot), then checks the aggregate: the selected left sides fit
+// the agent, the selected right sides (e aside) fit their environments.
+bool Stepper::check_program(const CompiledAgent& agent, std::uint32_t program, const Configuration& c,
+                            AgentChoice& out) {
+  const CompiledProgram& p = model_.programs()[agent.first_program + program];
+  out.program = static_cast<std::int32_t>(program);
+  out.alternatives = 0;
+  std::uint32_t nl = 0, nr = 0;
+  for (std::uint32_t r = 0; r < p.rule_count; ++r) {
+    const CompiledRule& rule = model_.rules()[p.first_rule + r];
+    const CompiledSimpleRule* selected = &rule.first;
+    if (!rule.checking) {
+      if (!applicable_alone(agent, rule.first, c)) return false;
+    } else if (mode_ == Mode::lulu) {
+      // Lulu's quirk: r1 stays selected unless it is a swap whose right side
+      // is absent, even when its left side is not in the agent.
+      if (!in_agent(agent, c, rule.first.lhs) && !in_agent(agent, c, rule.alternative.lhs)) return false;
+      if (rule.first.is_swap() && !present(rule.first, c)) {
+        if (rule.alternative.is_swap() && !present(rule.alternative, c)) return false;
+        selected = &rule.alternative;
+      }
+    } else {
+      if (!applicable_alone(agent, rule.first, c)) {
+        if (!applicable_alone(agent, rule.alternative, c)) return false;
+        selected = &rule.alternative;
+      }
+    }
+    if (selected == &rule.alternative) out.alternatives |= std::uint64_t{1} << r;
+    lhs_scratch_[nl++] = selected->lhs;
+    if (selected->is_swap() && selected->rhs != model_.elementary_of(selected->env)) {
+      req_scratch_[nr++] = Requirement{selected->env, selected->rhs};
+    }
+  }
+  const auto* slots = c.words.data() + agent.first_slot;
+  for (std::uint32_t i = 0; i < nl; ++i) {
+    const ObjectId o = lhs_scratch_[i];
+    if (std::find(lhs_scratch_.data(), lhs_scratch_.data() + i, o) != lhs_scratch_.data() + i) continue;
+    const auto need = std::count(lhs_scratch_.data() + i, lhs_scratch_.data() + nl, o);
+    if (std::count(slots, slots + agent.capacity, o) < need) return false;
+  }
+  for (std::uint32_t i = 0; i < nr; ++i) {
+    const Requirement q = req_scratch_[i];
+    bool seen = false;
+    for (std::uint32_t j = 0; j < i; ++j) seen = seen || (req_scratch_[j].env == q.env && req_scratch_[j].object == q.object);
+    if (seen) continue;
+    std::uint32_t need = 0;
+    for (std::uint32_t j = i; j < nr; ++j) need += req_scratch_[j].env == q.env && req_scratch_[j].object == q.object;
+    if (c.words[model_.env_word(q.env, q.object)] < need) return false;
+  }
+  return true;
+}
+
+std::span<const AgentChoice> Stepper::applicable(std::uint32_t agent, const Configuration& config) {
+  const CompiledAgent& a = model_.agents()[agent];
+  std::uint32_t k = 0;
+  for (std::uint32_t p = 0; p < a.program_count; ++p) {
+    if (check_program(a, p, config, options_[a.first_program + k])) ++k;
+  }
+  option_count_[agent] = k;
+  return {options_.data() + a.first_program, k};
+}
+
+void Stepper::collect_options(std::uint32_t colony, const Configuration& c) {
+  const CompiledColony& col = model_.colonies()[colony];
+  for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) applicable(a, c);
+}
+
+// The non-e right sides a choice takes from environments, into req_scratch_.
+std::uint32_t Stepper::requirements(const CompiledAgent& agent, const AgentChoice& choice) {
+  const CompiledProgram& p = model_.programs()[agent.first_program + static_cast<std::uint32_t>(choice.program)];
+  std::uint32_t nr = 0;
+  for (std::uint32_t r = 0; r < p.rule_count; ++r) {
+    const CompiledRule& rule = model_.rules()[p.first_rule + r];
+    const CompiledSimpleRule& s = (choice.alternatives >> r) & 1 ? rule.alternative : rule.first;
+    if (s.is_swap() && s.rhs != model_.elementary_of(s.env)) req_scratch_[nr++] = Requirement{s.env, s.rhs};
+  }
+  return nr;
+}
+
+// Runs one agent's chosen program, rule by rule, against `c` as already
+// changed by earlier agents (semantics.md section 5, step 2).
+bool Stepper::execute(std::uint32_t agent, const AgentChoice& choice, Configuration& c, StepError& error) const {
+  const CompiledAgent& a = model_.agents()[agent];
+  const CompiledProgram& p = model_.programs()[a.first_program + static_cast<std::uint32_t>(choice.program)];
+  auto* slots = c.words.data() + a.first_slot;
+  for (std::uint32_t r = 0; r < p.rule_count; ++r) {
+    const CompiledRule& rule = model_.rules()[p.first_rule + r];
+    const CompiledSimpleRule& s = (choice.alternatives >> r) & 1 ? rule.alternative : rule.first;
+    auto* slot = std::find(slots, slots + a.capacity, s.lhs);
+    if (slot == slots + a.capacity) {
+      error = StepError{agent, static_cast<std::uint32_t>(choice.program), r, s.lhs, s.env, true};
+      return false;
+    }
+    if (s.is_swap()) {
+      const ObjectId e = model_.elementary_of(s.env);
+      if (s.rhs != e) {
+        auto& count = c.words[model_.env_word(s.env, s.rhs)];
+        if (count == 0) {
+          error = StepError{agent, static_cast<std::uint32_t>(choice.program), r, s.rhs, s.env, false};
+          return false;
+        }
+        --count;
+      }
+      if (s.lhs != e) ++c.words[model_.env_word(s.env, s.lhs)];
+    }
+    *slot = s.rhs;
+  }
+  std::sort(slots, slots + a.capacity);
+  return true;
+}
+
+bool Stepper::execute_colony(std::uint32_t colony, Configuration& c, StepError& error) const {
+  const CompiledColony& col = model_.colonies()[colony];
+  for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) {
+    if (choice_[a].program >= 0 && !execute(a, choice_[a], c, error)) return false;
+  }
+  return true;
+}
+
+// Mode formal: every set of (agent, program) pairs whose joint requirements
+// fit the snapshot and that no idle agent could join. Options come from
+// collect_options on the same snapshot.
+void Stepper::formal_sets(std::uint32_t colony, const Configuration& snapshot) {
+  set_count_[colony] = 0;
+  remaining_.words = snapshot.words;
+  formal_dfs(colony, model_.colonies()[colony].first_agent, remaining_);
+}
+
+void Stepper::formal_dfs(std::uint32_t colony, std::uint32_t agent, Configuration& remaining) {
+  const CompiledColony& col = model_.colonies()[colony];
+  auto fits = [&](std::uint32_t a, const AgentChoice& option) {
+    const std::uint32_t nr = requirements(model_.agents()[a], option);
+    for (std::uint32_t i = 0; i < nr; ++i) {
+      std::uint32_t need = 0;
+      for (std::uint32_t j = 0; j < nr; ++j) {
+        need += req_scratch_[j].env == req_scratch_[i].env && req_scratch_[j].object == req_scratch_[i].object;
+      }
+      if (remaining.words[model_.env_word(req_scratch_[i].env, req_scratch_[i].object)] < need) return false;
+    }
+    return true;
+  };
+  auto take = [&](std::uint32_t a, const AgentChoice& option, int sign) {
+    const std::uint32_t nr = requirements(model_.agents()[a], option);
+    for (std::uint32_t i = 0; i < nr; ++i) {
+      auto& w = remaining.words[model_.env_word(req_scratch_[i].env, req_scratch_[i].object)];
+      w = sign > 0 ? w - 1 : w + 1;
+    }
+  };
+  if (agent == col.first_agent + col.agent_count) {
+    bool any = false;
+    for (std::uint32_t a = col.first_agent; a < agent; ++a) {
+      if (set_scratch_[a] >= 0) {
+        any = true;
+        continue;
+      }
+      const AgentChoice* opts = options_.data() + model_.agents()[a].first_program;
+      for (std::uint32_t i = 0; i < option_count_[a]; ++i) {
+        if (fits(a, opts[i])) return;  // not maximal
+      }
+    }
+    if (!any) return;
+    auto& sets = sets_[colony];
+    const std::size_t need = (set_count_[colony] + 1) * col.agent_count;
+    if (sets.size() < need) sets.resize(need);
+    std::copy(set_scratch_.begin() + col.first_agent, set_scratch_.begin() + col.first_agent + col.agent_count,
+              sets.begin() + static_cast<std::ptrdiff_t>(set_count_[colony] * col.agent_count));
+    ++set_count_[colony];
+    return;
+  }
+  const AgentChoice* opts = options_.data() + model_.agents()[agent].first_program;
+  for (std::uint32_t i = 0; i < option_count_[agent]; ++i) {
+    if (!fits(agent, opts[i])) continue;
+    take(agent, opts[i], +1);
+    set_scratch_[agent] = static_cast<std::int32_t>(i);
+    formal_dfs(colony, agent + 1, remaining);
+    take(agent, opts[i], -1);
+  }
+  set_scratch_[agent] = -1;
+  formal_dfs(colony, agent + 1, remaining);
+}
+
+void Stepper::emit(StepStatus status, const Configuration& c, double probability, const StepError* error) {
+  for (std::size_t i = 0; i < result_count_; ++i) {
+    if (results_[i].status == status && result_configs_[i] == c) {
+      results_[i].probability += probability;
+      return;
+    }
+  }
+  if (result_count_ == results_.size()) {
+    results_.emplace_back();
+    result_configs_.emplace_back();
+    result_choices_.emplace_back();
+  }
+  const std::size_t i = result_count_++;
+  result_configs_[i].words = c.words;
+  result_choices_[i] = choice_;
+  Successor& s = results_[i];
+  s.status = status;
+  s.probability = probability;
+  s.error = error ? *error : StepError{};
+  s.configuration = nullptr;  // set when enumeration ends (the vectors may still grow)
+}
+
+void Stepper::level(std::uint32_t colony, const Configuration& state, double probability) {
+  if (colony == model_.colonies().size()) {
+    emit(StepStatus::finished, state, probability, nullptr);
+    return;
+  }
+  const CompiledColony& col = model_.colonies()[colony];
+  const auto idle = [&] {
+    for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) choice_[a] = AgentChoice{};
+  };
+  if (mode_ == Mode::lulu && state.words[model_.halted_word(colony)] != 0) {
+    idle();
+    level(colony + 1, state, probability);
+    return;
+  }
+  collect_options(colony, state);
+  bool any = false;
+  for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) any = any || option_count_[a] != 0;
+  Configuration& next = level_state_[colony];
+  if (!any) {
+    idle();
+    next.words = state.words;
+    // Lulu skips a colony that halted in every later step (section 6).
+    if (mode_ == Mode::lulu && model_.colonies().size() > 1) next.words[model_.halted_word(colony)] = 1;
+    level(colony + 1, next, probability);
+    return;
+  }
+  acted_ = true;
+  StepError error;
+  auto run = [&](double p) {
+    next.words = state.words;
+    if (!execute_colony(colony, next, error)) {
+      Configuration& marked = next;
+      marked.words = from_->words;
+      marked.words[model_.status_word()] = static_cast<std::uint32_t>(RunStatus::error);
+      emit(StepStatus::error, marked, p, &error);
+      return;
+    }
+    level(colony + 1, next, p);
+  };
+  if (mode_ == Mode::formal) {
+    formal_sets(colony, state);
+    const std::uint32_t m = set_count_[colony];
+    for (std::uint32_t s = 0; s < m; ++s) {
+      for (std::uint32_t k = 0; k < col.agent_count; ++k) {
+        const std::uint32_t a = col.first_agent + k;
+        const std::int32_t opt = sets_[colony][s * col.agent_count + k];
+        choice_[a] = opt < 0 ? AgentChoice{} : options_[model_.agents()[a].first_program + static_cast<std::uint32_t>(opt)];
+      }
+      run(probability / m);
+    }
+    return;
+  }
+  // Mode lulu: every agent with options picks one independently.
+  double p = probability;
+  for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) {
+    if (option_count_[a] != 0) p /= option_count_[a];
+  }
+  std::uint32_t* digits = reinterpret_cast<std::uint32_t*>(set_scratch_.data());  // odometer, one digit per agent
+  for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) digits[a] = 0;
+  for (;;) {
+    for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) {
+      choice_[a] = option_count_[a] == 0 ? AgentChoice{} : options_[model_.agents()[a].first_program + digits[a]];
+    }
+    run(p);
+    std::uint32_t a = col.first_agent;
+    for (; a < col.first_agent + col.agent_count; ++a) {
+      if (option_count_[a] == 0) continue;
+      if (++digits[a] < option_count_[a]) break;
+      digits[a] = 0;
+    }
+    if (a == col.first_agent + col.agent_count) break;
+  }
+}
+
+StepStatus Stepper::enumerate(const Configuration& from) {
+  result_count_ = 0;
+  if (from.words[model_.status_word()] == static_cast<std::uint32_t>(RunStatus::error)) return StepStatus::error;
+  from_ = &from;
+  acted_ = false;
+  level(0, from, 1.0);
+  if (!acted_) {
+    result_count_ = 0;
+    return StepStatus::halted;
+  }
+  for (std::size_t i = 0; i < result_count_; ++i) {
+    results_[i].configuration = &result_configs_[i];
+    results_[i].choice = result_choices_[i];
+  }
+  return StepStatus::finished;
+}
+
+StepStatus Stepper::random_step(const Configuration& from, Random& random, Configuration& to,
+                                std::vector<AgentChoice>& choice, StepError& error) {
+  to.words = from.words;
+  choice.assign(model_.agents().size(), AgentChoice{});
+  if (from.words[model_.status_word()] == static_cast<std::uint32_t>(RunStatus::error)) return StepStatus::error;
+  bool acted = false;
+  for (std::uint32_t c = 0; c < model_.colonies().size(); ++c) {
+    const CompiledColony& col = model_.colonies()[c];
+    for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) choice_[a] = AgentChoice{};
+    if (mode_ == Mode::lulu && to.words[model_.halted_word(c)] != 0) continue;
+    collect_options(c, to);
+    bool any = false;
+    for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) any = any || option_count_[a] != 0;
+    if (!any) {
+      if (mode_ == Mode::lulu && model_.colonies().size() > 1) to.words[model_.halted_word(c)] = 1;
+      continue;
+    }
+    acted = true;
+    if (mode_ == Mode::lulu) {
+      for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) {
+        if (option_count_[a] == 0) continue;
+        choice_[a] = options_[model_.agents()[a].first_program + random.below(option_count_[a])];
+      }
+    } else {
+      formal_sets(c, to);
+      const auto s = static_cast<std::uint32_t>(random.below(set_count_[c]));
+      for (std::uint32_t k = 0; k < col.agent_count; ++k) {
+        const std::uint32_t a = col.first_agent + k;
+        const std::int32_t opt = sets_[c][s * col.agent_count + k];
+        choice_[a] = opt < 0 ? AgentChoice{} : options_[model_.agents()[a].first_program + static_cast<std::uint32_t>(opt)];
+      }
+    }
+    for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) choice[a] = choice_[a];
+    if (!execute_colony(c, to, error)) {
+      to.words = from.words;
+      to.words[model_.status_word()] = static_cast<std::uint32_t>(RunStatus::error);
+      return StepStatus::error;
+    }
+  }
+  if (!acted) {
+    to.words = from.words;
+    return StepStatus::halted;
+  }
+  return StepStatus::finished;
+}
+
+bool Stepper::apply(const Configuration& from, std::span<const AgentChoice> choice, Configuration& to,
+                    StepStatus& status, StepError& error, std::string& why) {
+  why.clear();
+  if (choice.size() != model_.agents().size()) {
+    why = "the choice names " + std::to_string(choice.size()) + " agents, the model has " +
+          std::to_string(model_.agents().size());
+    return false;
+  }
+  to.words = from.words;
+  if (from.words[model_.status_word()] == static_cast<std::uint32_t>(RunStatus::error)) {
+    why = "the configuration is an error state";
+    return false;
+  }
+  bool acted = false;
+  for (std::uint32_t c = 0; c < model_.colonies().size(); ++c) {
+    const CompiledColony& col = model_.colonies()[c];
+    const bool skipped = mode_ == Mode::lulu && to.words[model_.halted_word(c)] != 0;
+    if (!skipped) collect_options(c, to);
+    bool any = false;
+    for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) {
+      const AgentChoice& want = choice[a];
+      const std::uint32_t k = skipped ? 0 : option_count_[a];
+      any = any || k != 0;
+      const AgentChoice* opts = options_.data() + model_.agents()[a].first_program;
+      if (want.program < 0) {
+        if (k != 0 && mode_ == Mode::lulu) {
+          why = "agent '" + model_.agents()[a].name + "' idles but has an applicable program";
+          return false;
+        }
+        choice_[a] = AgentChoice{};
+        continue;
+      }
+      if (std::find(opts, opts + k, want) == opts + k) {
+        why = "program " + std::to_string(want.program + 1) + " of agent '" + model_.agents()[a].name +
+              "' is not applicable" + (want.alternatives != 0 ? " with the recorded alternatives" : "");
+        return false;
+      }
+      choice_[a] = want;
+    }
+    if (skipped) continue;
+    if (!any) {
+      if (mode_ == Mode::lulu && model_.colonies().size() > 1) to.words[model_.halted_word(c)] = 1;
+      continue;
+    }
+    acted = true;
+    if (mode_ == Mode::formal) {
+      formal_sets(c, to);
+      bool found = false;
+      for (std::uint32_t s = 0; s < set_count_[c] && !found; ++s) {
+        found = true;
+        for (std::uint32_t k = 0; k < col.agent_count && found; ++k) {
+          const std::uint32_t a = col.first_agent + k;
+          const std::int32_t opt = sets_[c][s * col.agent_count + k];
+          const AgentChoice expected =
+              opt < 0 ? AgentChoice{} : options_[model_.agents()[a].first_program + static_cast<std::uint32_t>(opt)];
+          found = expected == choice[a];
+        }
+      }
+      if (!found) {
+        why = "the choices of colony '" + col.name + "' are not a maximal set that fits the environments";
+        return false;
+      }
+      for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) choice_[a] = choice[a];
+    }
+    if (!execute_colony(c, to, error)) {
+      to.words = from.words;
+      to.words[model_.status_word()] = static_cast<std::uint32_t>(RunStatus::error);
+      status = StepStatus::error;
+      return true;
+    }
+  }
+  if (!acted) {
+    why = "no agent can act: the configuration is halted";
+    return false;
+  }
+  status = StepStatus::finished;
+  return true;
+}
+
+}  // namespace xpmc::model
