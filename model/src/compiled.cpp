@@ -72,6 +72,11 @@ std::optional<CompiledModel> CompiledModel::compile(const Model& model, Diagnost
     m.env_e_[c] = cc.e;
     cc.first_agent = static_cast<std::uint32_t>(m.agents_.size());
     const std::uint32_t n = colony.capacity ? colony.capacity->value : 0;
+    if (n > kMaxCompiledCapacity) {
+      diagnostics.error("capacity-range", colony.capacity->range,
+                        fmt::format("capacity n = {} is above {}, the most the step engine runs", n,
+                                    kMaxCompiledCapacity));
+    }
     for (const Agent* agent : in_list_order(colony.agents, colony.agent_names)) {
       CompiledAgent ca;
       ca.name = agent->name.value;
@@ -89,6 +94,11 @@ std::optional<CompiledModel> CompiledModel::compile(const Model& model, Diagnost
       }
       ca.first_program = static_cast<std::uint32_t>(m.programs_.size());
       for (const auto& program : agent->programs) {
+        if (program.rules.size() != n) {
+          diagnostics.error("capacity-mismatch", program.range,
+                            fmt::format("this program of agent '{}' has {} rules but n is {}", ca.name,
+                                        program.rules.size(), n));
+        }
         CompiledProgram cp;
         cp.first_rule = static_cast<std::uint32_t>(m.rules_.size());
         cp.rule_count = static_cast<std::uint32_t>(program.rules.size());

@@ -17,6 +17,10 @@ namespace xpmc::model {
 
 using ObjectId = std::uint32_t;
 
+/// The largest capacity n a compiled model may have: a choice records which
+/// rules of a program took their alternative as bits of one 64-bit word.
+inline constexpr std::uint32_t kMaxCompiledCapacity = 64;
+
 /// The two readings of applicability and of a step (semantics.md section 4).
 enum class Mode : std::uint8_t { lulu, formal };
 std::string_view to_string(Mode mode) noexcept;
@@ -78,8 +82,10 @@ enum class RunStatus : std::uint32_t { running = 0, error = 1 };
 class CompiledModel {
  public:
   /// Compiles a model that has no wildcard left (see expand.hpp) and passed
-  /// validation. Reports what cannot be compiled (an agent whose object
-  /// count differs from n) into `diagnostics` and returns nothing then.
+  /// validation. Reports what cannot be compiled (a wildcard, an agent or
+  /// program whose size differs from n, n above kMaxCompiledCapacity) into
+  /// `diagnostics` and returns nothing then. The compiled model refers to
+  /// `model`, which must outlive it.
   static std::optional<CompiledModel> compile(const Model& model, Diagnostics& diagnostics);
 
   const Model& source() const noexcept { return *source_; }
