@@ -234,9 +234,41 @@ void Stepper::formal_dfs(std::uint32_t colony, std::uint32_t agent, Configuratio
   formal_dfs(colony, agent + 1, remaining);
 }
 
+namespace {
+
+std::uint64_t hash_words(const std::vector<std::uint32_t>& words, StepStatus status) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ull ^ static_cast<std::uint64_t>(status);
+  for (std::uint32_t w : words) {
+    h ^= w;
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 32;
+  }
+  return h;
+}
+
+}  // namespace
+
+// Adds a successor, merging it with an equal one found through an
+// open-addressing table of result indices (stamped per enumeration, so it
+// is never cleared).
 void Stepper::emit(StepStatus status, const Configuration& c, double probability, const StepError* error) {
-  for (std::size_t i = 0; i < result_count_; ++i) {
-    if (results_[i].status == status && result_configs_[i] == c) {
+  const std::uint64_t h = hash_words(c.words, status);
+  if (table_.size() < 2 * (result_count_ + 1)) {
+    // grow (power of two) and re-insert what this enumeration already has
+    std::size_t size = std::max<std::size_t>(64, table_.size() * 2);
+    while (size < 2 * (result_count_ + 1)) size *= 2;
+    table_.assign(size, Slot{});
+    ++stamp_;
+    for (std::size_t i = 0; i < result_count_; ++i) {
+      std::size_t at = result_hash_[i] & (table_.size() - 1);
+      while (table_[at].stamp == stamp_) at = (at + 1) & (table_.size() - 1);
+      table_[at] = Slot{stamp_, static_cast<std::uint32_t>(i)};
+    }
+  }
+  std::size_t at = h & (table_.size() - 1);
+  for (; table_[at].stamp == stamp_; at = (at + 1) & (table_.size() - 1)) {
+    const std::size_t i = table_[at].index;
+    if (result_hash_[i] == h && results_[i].status == status && result_configs_[i] == c) {
       results_[i].probability += probability;
       return;
     }
@@ -245,8 +277,11 @@ void Stepper::emit(StepStatus status, const Configuration& c, double probability
     results_.emplace_back();
     result_configs_.emplace_back();
     result_choices_.emplace_back();
+    result_hash_.emplace_back();
   }
   const std::size_t i = result_count_++;
+  table_[at] = Slot{stamp_, static_cast<std::uint32_t>(i)};
+  result_hash_[i] = h;
   result_configs_[i].words = c.words;
   result_choices_[i] = choice_;
   Successor& s = results_[i];
@@ -332,6 +367,7 @@ void Stepper::level(std::uint32_t colony, const Configuration& state, double pro
 
 StepStatus Stepper::enumerate(const Configuration& from) {
   result_count_ = 0;
+  ++stamp_;
   if (from.words[model_.status_word()] == static_cast<std::uint32_t>(RunStatus::error)) return StepStatus::error;
   from_ = &from;
   acted_ = false;

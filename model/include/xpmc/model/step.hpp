@@ -138,7 +138,14 @@ class Stepper {
   std::vector<Configuration> result_configs_;
   std::vector<std::vector<AgentChoice>> result_choices_;
   std::vector<Successor> results_;
+  std::vector<std::uint64_t> result_hash_;
   std::size_t result_count_ = 0;
+  struct Slot {
+    std::uint64_t stamp = 0;
+    std::uint32_t index = 0;
+  };
+  std::vector<Slot> table_;  // open addressing over result indices
+  std::uint64_t stamp_ = 0;  // a slot belongs to the current enumeration when its stamp is this
 };
 
 }  // namespace xpmc::model
