@@ -36,6 +36,10 @@ Stepper::Stepper(const CompiledModel& model, Mode mode) : model_(model), mode_(m
   level_state_.resize(model.colonies().size());
   for (auto& c : level_state_) c.words.resize(model.word_count());
   remaining_.words.resize(model.word_count());
+  max_capacity_ = std::max<std::uint32_t>(max_capacity, 1);
+  needs_.resize(model.programs().size() * max_capacity_);
+  need_count_.assign(model.programs().size(), 0);
+  uncontended_.assign(model.programs().size(), 0);
 }
 
 bool Stepper::in_agent(const CompiledAgent& agent, const Configuration& c, ObjectId object) const {
@@ -109,10 +113,27 @@ std::span<const AgentChoice> Stepper::applicable(std::uint32_t agent, const Conf
   const CompiledAgent& a = model_.agents()[agent];
   std::uint32_t k = 0;
   for (std::uint32_t p = 0; p < a.program_count; ++p) {
-    if (check_program(a, p, config, options_[a.first_program + k])) ++k;
+    if (!check_program(a, p, config, options_[a.first_program + k])) continue;
+    if (mode_ == Mode::formal) cache_requirements(a, a.first_program + k);
+    ++k;
   }
   option_count_[agent] = k;
   return {options_.data() + a.first_program, k};
+}
+
+// Mode formal: the environment objects option `slot` takes, as (env,
+// object, count) with no repeats, kept beside the option.
+void Stepper::cache_requirements(const CompiledAgent& agent, std::uint32_t slot) {
+  const std::uint32_t nr = requirements(agent, options_[slot]);
+  Need* out = needs_.data() + static_cast<std::size_t>(slot) * max_capacity_;
+  std::uint32_t n = 0;
+  for (std::uint32_t i = 0; i < nr; ++i) {
+    std::uint32_t j = 0;
+    while (j < n && !(out[j].env == req_scratch_[i].env && out[j].object == req_scratch_[i].object)) ++j;
+    if (j == n) out[n++] = Need{req_scratch_[i].env, req_scratch_[i].object, 0};
+    ++out[j].count;
+  }
+  need_count_[slot] = n;
 }
 
 void Stepper::collect_options(std::uint32_t colony, const Configuration& c) {
@@ -174,33 +195,54 @@ bool Stepper::execute_colony(std::uint32_t colony, Configuration& c, StepError& 
 
 // Mode formal: every set of (agent, program) pairs whose joint requirements
 // fit the snapshot and that no idle agent could join. Options come from
-// collect_options on the same snapshot.
+// collect_options on the same snapshot. An agent is tried idle only when it
+// could end up unable to join: not when one of its options fits now and
+// needs nothing a later agent of the colony could take.
 void Stepper::formal_sets(std::uint32_t colony, const Configuration& snapshot) {
+  const CompiledColony& col = model_.colonies()[colony];
   set_count_[colony] = 0;
   remaining_.words = snapshot.words;
-  formal_dfs(colony, model_.colonies()[colony].first_agent, remaining_);
+  const std::uint32_t end = col.first_agent + col.agent_count;
+  for (std::uint32_t a = col.first_agent; a < end; ++a) {
+    const std::uint32_t first = model_.agents()[a].first_program;
+    for (std::uint32_t i = 0; i < option_count_[a]; ++i) {
+      const Need* mine = needs_.data() + static_cast<std::size_t>(first + i) * max_capacity_;
+      bool free = true;
+      for (std::uint32_t b = a + 1; b < end && free; ++b) {
+        const std::uint32_t bf = model_.agents()[b].first_program;
+        for (std::uint32_t j = 0; j < option_count_[b] && free; ++j) {
+          const Need* theirs = needs_.data() + static_cast<std::size_t>(bf + j) * max_capacity_;
+          for (std::uint32_t x = 0; x < need_count_[first + i] && free; ++x) {
+            for (std::uint32_t y = 0; y < need_count_[bf + j] && free; ++y) {
+              free = !(mine[x].env == theirs[y].env && mine[x].object == theirs[y].object);
+            }
+          }
+        }
+      }
+      uncontended_[first + i] = free;
+    }
+  }
+  formal_dfs(colony, col.first_agent, remaining_);
+}
+
+bool Stepper::fits(std::uint32_t slot, const Configuration& remaining) const {
+  const Need* needs = needs_.data() + static_cast<std::size_t>(slot) * max_capacity_;
+  for (std::uint32_t i = 0; i < need_count_[slot]; ++i) {
+    if (remaining.words[model_.env_word(needs[i].env, needs[i].object)] < needs[i].count) return false;
+  }
+  return true;
+}
+
+void Stepper::take(std::uint32_t slot, Configuration& remaining, bool give_back) const {
+  const Need* needs = needs_.data() + static_cast<std::size_t>(slot) * max_capacity_;
+  for (std::uint32_t i = 0; i < need_count_[slot]; ++i) {
+    auto& w = remaining.words[model_.env_word(needs[i].env, needs[i].object)];
+    w = give_back ? w + needs[i].count : w - needs[i].count;
+  }
 }
 
 void Stepper::formal_dfs(std::uint32_t colony, std::uint32_t agent, Configuration& remaining) {
   const CompiledColony& col = model_.colonies()[colony];
-  auto fits = [&](std::uint32_t a, const AgentChoice& option) {
-    const std::uint32_t nr = requirements(model_.agents()[a], option);
-    for (std::uint32_t i = 0; i < nr; ++i) {
-      std::uint32_t need = 0;
-      for (std::uint32_t j = 0; j < nr; ++j) {
-        need += req_scratch_[j].env == req_scratch_[i].env && req_scratch_[j].object == req_scratch_[i].object;
-      }
-      if (remaining.words[model_.env_word(req_scratch_[i].env, req_scratch_[i].object)] < need) return false;
-    }
-    return true;
-  };
-  auto take = [&](std::uint32_t a, const AgentChoice& option, int sign) {
-    const std::uint32_t nr = requirements(model_.agents()[a], option);
-    for (std::uint32_t i = 0; i < nr; ++i) {
-      auto& w = remaining.words[model_.env_word(req_scratch_[i].env, req_scratch_[i].object)];
-      w = sign > 0 ? w - 1 : w + 1;
-    }
-  };
   if (agent == col.first_agent + col.agent_count) {
     bool any = false;
     for (std::uint32_t a = col.first_agent; a < agent; ++a) {
@@ -208,28 +250,31 @@ void Stepper::formal_dfs(std::uint32_t colony, std::uint32_t agent, Configuratio
         any = true;
         continue;
       }
-      const AgentChoice* opts = options_.data() + model_.agents()[a].first_program;
+      const std::uint32_t first = model_.agents()[a].first_program;
       for (std::uint32_t i = 0; i < option_count_[a]; ++i) {
-        if (fits(a, opts[i])) return;  // not maximal
+        if (fits(first + i, remaining)) return;  // an idle agent could join: not maximal
       }
     }
     if (!any) return;
     auto& sets = sets_[colony];
     const std::size_t need = (set_count_[colony] + 1) * col.agent_count;
-    if (sets.size() < need) sets.resize(need);
+    if (sets.size() < need) sets.resize(std::max(need, 2 * sets.size()));
     std::copy(set_scratch_.begin() + col.first_agent, set_scratch_.begin() + col.first_agent + col.agent_count,
               sets.begin() + static_cast<std::ptrdiff_t>(set_count_[colony] * col.agent_count));
     ++set_count_[colony];
     return;
   }
-  const AgentChoice* opts = options_.data() + model_.agents()[agent].first_program;
+  const std::uint32_t first = model_.agents()[agent].first_program;
+  bool may_idle = true;
   for (std::uint32_t i = 0; i < option_count_[agent]; ++i) {
-    if (!fits(agent, opts[i])) continue;
-    take(agent, opts[i], +1);
+    if (!fits(first + i, remaining)) continue;
+    if (uncontended_[first + i]) may_idle = false;
+    take(first + i, remaining, false);
     set_scratch_[agent] = static_cast<std::int32_t>(i);
     formal_dfs(colony, agent + 1, remaining);
-    take(agent, opts[i], -1);
+    take(first + i, remaining, true);
   }
+  if (!may_idle) return;
   set_scratch_[agent] = -1;
   formal_dfs(colony, agent + 1, remaining);
 }
@@ -253,6 +298,9 @@ std::uint64_t hash_words(const std::vector<std::uint32_t>& words, StepStatus sta
 // is never cleared).
 void Stepper::emit(StepStatus status, const Configuration& c, double probability, const StepError* error) {
   const std::uint64_t h = hash_words(c.words, status);
+  const std::size_t words = model_.word_count();
+  const std::size_t agents = model_.agents().size();
+  auto stored = [&](std::size_t i) { return result_words_.data() + i * words; };
   if (table_.size() < 2 * (result_count_ + 1)) {
     // grow (power of two) and re-insert what this enumeration already has
     std::size_t size = std::max<std::size_t>(64, table_.size() * 2);
@@ -268,27 +316,29 @@ void Stepper::emit(StepStatus status, const Configuration& c, double probability
   std::size_t at = h & (table_.size() - 1);
   for (; table_[at].stamp == stamp_; at = (at + 1) & (table_.size() - 1)) {
     const std::size_t i = table_[at].index;
-    if (result_hash_[i] == h && results_[i].status == status && result_configs_[i] == c) {
+    if (result_hash_[i] == h && results_[i].status == status &&
+        std::equal(c.words.begin(), c.words.end(), stored(i))) {
       results_[i].probability += probability;
       return;
     }
   }
-  if (result_count_ == results_.size()) {
-    results_.emplace_back();
-    result_configs_.emplace_back();
-    result_choices_.emplace_back();
-    result_hash_.emplace_back();
-  }
   const std::size_t i = result_count_++;
+  if (i == results_.size()) {
+    results_.emplace_back();
+    result_hash_.emplace_back();
+    if (result_words_.size() < (i + 1) * words) result_words_.resize(std::max(result_words_.size() * 2, (i + 1) * words));
+    if (result_choices_.size() < (i + 1) * agents) {
+      result_choices_.resize(std::max(result_choices_.size() * 2, (i + 1) * agents));
+    }
+  }
   table_[at] = Slot{stamp_, static_cast<std::uint32_t>(i)};
   result_hash_[i] = h;
-  result_configs_[i].words = c.words;
-  result_choices_[i] = choice_;
+  std::copy(c.words.begin(), c.words.end(), stored(i));
+  std::copy(choice_.begin(), choice_.end(), result_choices_.begin() + static_cast<std::ptrdiff_t>(i * agents));
   Successor& s = results_[i];
   s.status = status;
   s.probability = probability;
   s.error = error ? *error : StepError{};
-  s.configuration = nullptr;  // set when enumeration ends (the vectors may still grow)
 }
 
 void Stepper::level(std::uint32_t colony, const Configuration& state, double probability) {
@@ -376,9 +426,12 @@ StepStatus Stepper::enumerate(const Configuration& from) {
     result_count_ = 0;
     return StepStatus::halted;
   }
+  // The storage may have moved while it grew: point the results at it now.
+  const std::size_t words = model_.word_count();
+  const std::size_t agents = model_.agents().size();
   for (std::size_t i = 0; i < result_count_; ++i) {
-    results_[i].configuration = &result_configs_[i];
-    results_[i].choice = result_choices_[i];
+    results_[i].words = {result_words_.data() + i * words, words};
+    results_[i].choice = {result_choices_.data() + i * agents, agents};
   }
   return StepStatus::finished;
 }

@@ -1,8 +1,11 @@
 // One step of a colony or P swarm (semantics.md sections 4-6), in both
 // modes: every successor of a configuration with the choice that produced
 // it and its probability, and a seeded random step that draws among them
-// with the same probabilities. A Stepper owns all its scratch space, so
-// after the first few calls a step allocates nothing.
+// with the same probabilities. A Stepper owns all its scratch space and
+// allocates only to grow it, geometrically, when a configuration has more
+// successors (or maximal choices) than any before: a run of any length
+// allocates O(log n) times, and a step whose needs were met before
+// allocates nothing.
 #pragma once
 
 #include <cstdint>
@@ -47,10 +50,12 @@ struct StepError {
 /// first combination (in enumeration order) as its choice.
 struct Successor {
   StepStatus status = StepStatus::finished;  // finished or error
-  const Configuration* configuration = nullptr;
+  std::span<const std::uint32_t> words;      // the configuration, in the Stepper's storage
   double probability = 0;
   std::span<const AgentChoice> choice;  // one per agent, in CompiledModel::agents() order
   StepError error;                       // when status == error
+  /// A copy of the configuration (allocates: not for hot loops).
+  Configuration configuration() const { return Configuration{{words.begin(), words.end()}}; }
 };
 
 /// A seeded source of randomness whose draws are the same on every platform
@@ -113,6 +118,9 @@ class Stepper {
   std::uint32_t requirements(const CompiledAgent& agent, const AgentChoice& choice);
   bool execute(std::uint32_t agent, const AgentChoice& choice, Configuration& c, StepError& error) const;
   bool execute_colony(std::uint32_t colony, Configuration& c, StepError& error) const;
+  void cache_requirements(const CompiledAgent& agent, std::uint32_t slot);
+  bool fits(std::uint32_t slot, const Configuration& remaining) const;
+  void take(std::uint32_t slot, Configuration& remaining, bool give_back) const;
   void formal_sets(std::uint32_t colony, const Configuration& snapshot);
   void formal_dfs(std::uint32_t colony, std::uint32_t agent, Configuration& remaining);
   void level(std::uint32_t colony, const Configuration& state, double probability);
@@ -124,6 +132,15 @@ class Stepper {
   std::vector<AgentChoice> options_;
   std::vector<std::uint32_t> option_count_;
   std::vector<AgentChoice> choice_;  // the combination being built, one per agent
+  struct Need {
+    EnvId env;
+    ObjectId object;
+    std::uint32_t count;
+  };
+  std::uint32_t max_capacity_ = 1;
+  std::vector<Need> needs_;                // mode formal: per option slot, max_capacity_ entries
+  std::vector<std::uint32_t> need_count_;  // per option slot
+  std::vector<std::uint8_t> uncontended_;  // per option slot: no later agent of the colony needs its objects
   std::vector<ObjectId> lhs_scratch_;
   std::vector<Requirement> req_scratch_;
   // per colony: the formal mode's maximal choice sets, agent_count entries each
@@ -135,8 +152,8 @@ class Stepper {
   const Configuration* from_ = nullptr;
   bool acted_ = false;
   // results, reused from call to call
-  std::vector<Configuration> result_configs_;
-  std::vector<std::vector<AgentChoice>> result_choices_;
+  std::vector<std::uint32_t> result_words_;   // word_count() words per result
+  std::vector<AgentChoice> result_choices_;   // one per agent per result
   std::vector<Successor> results_;
   std::vector<std::uint64_t> result_hash_;
   std::size_t result_count_ = 0;
