@@ -162,8 +162,24 @@ int replay(const SimulateOptions& options, std::ostream& out, std::ostream& err)
           ++a;
         }
         if (a == m.agents().size()) throw std::runtime_error(fmt::format("step {}: no agent '{}' in colony '{}'", n, agent, colony));
-        choice[a].program = c.at("program").get<std::int32_t>() - 1;
-        for (const auto& r : c.at("alternatives")) choice[a].alternatives |= std::uint64_t{1} << (r.get<std::uint32_t>() - 1);
+        // Numbers are 1-based in traces; anything out of range is a trace
+        // that cannot apply, said as such.
+        const auto& agent_info = m.agents()[a];
+        const auto program = c.at("program").get<std::int64_t>();
+        if (program < 1 || program > agent_info.program_count) {
+          throw std::runtime_error(fmt::format("step {}: agent '{}' has no program {} (it has {})", n, agent,
+                                               program, agent_info.program_count));
+        }
+        choice[a].program = static_cast<std::int32_t>(program - 1);
+        const auto rules = m.programs()[agent_info.first_program + choice[a].program].rule_count;
+        for (const auto& r : c.at("alternatives")) {
+          const auto rule = r.get<std::int64_t>();
+          if (rule < 1 || rule > rules) {
+            throw std::runtime_error(fmt::format("step {}: program {} of agent '{}' has no rule {} (it has {})", n,
+                                                 program, agent, rule, rules));
+          }
+          choice[a].alternatives |= std::uint64_t{1} << (rule - 1);
+        }
       }
       StepStatus status{};
       model::StepError error;
@@ -283,7 +299,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
   } else if (result == "error") {
     out << fmt::format("error at step {}: {}\n", step, error_doc["message"].get<std::string>());
   } else {
-    out << fmt::format("stopped at the step limit ({} steps)\n", step);
+    out << fmt::format("stopped at the step limit ({} step{})\n", step, step == 1 ? "" : "s");
   }
   return result == "error" ? kExitViolated : kExitHolds;
 }
