@@ -1,5 +1,6 @@
 # Unit tests of the model library (lexer, parser, printer, validation,
-# wildcards, summary) and the per-file facts of the Lulu corpus.
+# wildcards, summary, expansion, configurations, steps) and the per-file
+# facts of the Lulu corpus.
 xpmc_test(model_test
   SOURCES
     lexer_test.cpp
@@ -9,4 +10,8 @@ xpmc_test(model_test
     wildcard_test.cpp
     summary_test.cpp
     corpus_test.cpp
+    step_test.cpp
+    step_property_test.cpp
+    expand_test.cpp
+    configuration_test.cpp
   LIBS xpmc::model)
