@@ -14,6 +14,7 @@ option(XPMC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(XPMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(XPMC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(XPMC_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(XPMC_BUILD_BENCH "Build the Google Benchmark step benchmarks (bench/)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
@@ -26,6 +27,10 @@ add_subdirectory(cli)
 if(XPMC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(XPMC_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()
 
 # The exported package: find_package(xpmc) gives xpmc::model.

@@ -1,0 +1,13 @@
+# Step benchmarks (Google Benchmark, Debian libbenchmark-dev): steps per
+# second of Stepper::random_step and Stepper::enumerate, in modes lulu and
+# formal, on the corpus dispersion colony and a generated 16 x 40 colony.
+# Built only with -DXPMC_BUILD_BENCH=ON; see bench/README.md.
+find_package(benchmark REQUIRED)
+
+# The same cache entry tests/CMakeLists.txt defines (first definition wins).
+set(XPMC_CORPUS_DIR "${PROJECT_SOURCE_DIR}/../shared/corpus/lulu" CACHE PATH "Directory of the Lulu corpus files")
+
+add_executable(xpmc_step_bench step_bench.cpp)
+target_link_libraries(xpmc_step_bench PRIVATE xpmc::model benchmark::benchmark xpmc_flags)
+target_include_directories(xpmc_step_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(xpmc_step_bench PRIVATE XPMC_CORPUS_DIR="${XPMC_CORPUS_DIR}")
