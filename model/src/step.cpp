@@ -225,6 +225,14 @@ void Stepper::formal_sets(std::uint32_t colony, const Configuration& snapshot) {
   formal_dfs(colony, col.first_agent, remaining_);
 }
 
+// The choice of the k-th agent of `colony` in its maximal set `set`.
+AgentChoice Stepper::set_choice(std::uint32_t colony, std::uint32_t set, std::uint32_t k) const {
+  const CompiledColony& col = model_.colonies()[colony];
+  const std::int32_t opt = sets_[colony][set * col.agent_count + k];
+  if (opt < 0) return AgentChoice{};
+  return options_[model_.agents()[col.first_agent + k].first_program + static_cast<std::uint32_t>(opt)];
+}
+
 bool Stepper::fits(std::uint32_t slot, const Configuration& remaining) const {
   const Need* needs = needs_.data() + static_cast<std::size_t>(slot) * max_capacity_;
   for (std::uint32_t i = 0; i < need_count_[slot]; ++i) {
@@ -386,8 +394,7 @@ void Stepper::level(std::uint32_t colony, const Configuration& state, double pro
     for (std::uint32_t s = 0; s < m; ++s) {
       for (std::uint32_t k = 0; k < col.agent_count; ++k) {
         const std::uint32_t a = col.first_agent + k;
-        const std::int32_t opt = sets_[colony][s * col.agent_count + k];
-        choice_[a] = opt < 0 ? AgentChoice{} : options_[model_.agents()[a].first_program + static_cast<std::uint32_t>(opt)];
+        choice_[a] = set_choice(colony, s, k);
       }
       run(probability / m);
     }
@@ -464,8 +471,7 @@ StepStatus Stepper::random_step(const Configuration& from, Random& random, Confi
       const auto s = static_cast<std::uint32_t>(random.below(set_count_[c]));
       for (std::uint32_t k = 0; k < col.agent_count; ++k) {
         const std::uint32_t a = col.first_agent + k;
-        const std::int32_t opt = sets_[c][s * col.agent_count + k];
-        choice_[a] = opt < 0 ? AgentChoice{} : options_[model_.agents()[a].first_program + static_cast<std::uint32_t>(opt)];
+        choice_[a] = set_choice(c, s, k);
       }
     }
     for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) choice[a] = choice_[a];
@@ -534,10 +540,7 @@ bool Stepper::apply(const Configuration& from, std::span<const AgentChoice> choi
         found = true;
         for (std::uint32_t k = 0; k < col.agent_count && found; ++k) {
           const std::uint32_t a = col.first_agent + k;
-          const std::int32_t opt = sets_[c][s * col.agent_count + k];
-          const AgentChoice expected =
-              opt < 0 ? AgentChoice{} : options_[model_.agents()[a].first_program + static_cast<std::uint32_t>(opt)];
-          found = expected == choice[a];
+          found = set_choice(c, s, k) == choice[a];
         }
       }
       if (!found) {

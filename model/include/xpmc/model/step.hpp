@@ -119,6 +119,7 @@ class Stepper {
   bool execute(std::uint32_t agent, const AgentChoice& choice, Configuration& c, StepError& error) const;
   bool execute_colony(std::uint32_t colony, Configuration& c, StepError& error) const;
   void cache_requirements(const CompiledAgent& agent, std::uint32_t slot);
+  AgentChoice set_choice(std::uint32_t colony, std::uint32_t set, std::uint32_t k) const;
   bool fits(std::uint32_t slot, const Configuration& remaining) const;
   void take(std::uint32_t slot, Configuration& remaining, bool give_back) const;
   void formal_sets(std::uint32_t colony, const Configuration& snapshot);
