@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "list_order.hpp"
 #include "xpmc/model/wildcard.hpp"
 
 namespace xpmc::model {
@@ -16,25 +17,6 @@ std::optional<Mode> parse_mode(std::string_view text) noexcept {
   if (text == "formal") return Mode::formal;
   return std::nullopt;
 }
-
-namespace {
-
-template <class Def>
-std::vector<const Def*> in_list_order(const std::vector<Def>& defs, const std::optional<NameList>& list) {
-  std::vector<const Def*> out;
-  if (!list) return out;
-  for (const auto& item : list->items) {
-    for (const auto& d : defs) {
-      if (d.name.value == item.value) {
-        out.push_back(&d);
-        break;
-      }
-    }
-  }
-  return out;
-}
-
-}  // namespace
 
 std::optional<CompiledModel> CompiledModel::compile(const Model& model, Diagnostics& diagnostics) {
   CompiledModel m;
@@ -54,7 +36,7 @@ std::optional<CompiledModel> CompiledModel::compile(const Model& model, Diagnost
     }
   };
 
-  const auto colonies = model.kind == ModelKind::swarm ? in_list_order(model.colonies, model.colony_names)
+  const auto colonies = model.kind == ModelKind::swarm ? detail::in_list_order(model.colonies, model.colony_names, false)
                                                        : std::vector<const Colony*>{&model.colonies.front()};
   m.env_count_ = static_cast<std::uint32_t>(colonies.size()) + 3;
   const EnvId global = m.env_count_ - 3;
@@ -77,7 +59,7 @@ std::optional<CompiledModel> CompiledModel::compile(const Model& model, Diagnost
                         fmt::format("capacity n = {} is above {}, the most the step engine runs", n,
                                     kMaxCompiledCapacity));
     }
-    for (const Agent* agent : in_list_order(colony.agents, colony.agent_names)) {
+    for (const Agent* agent : detail::in_list_order(colony.agents, colony.agent_names, false)) {
       CompiledAgent ca;
       ca.name = agent->name.value;
       ca.colony = c;
@@ -155,7 +137,7 @@ std::optional<CompiledModel> CompiledModel::compile(const Model& model, Diagnost
   init.words.assign(m.word_count_, 0);
   for (std::uint32_t c = 0; c < colonies.size(); ++c) {
     std::uint32_t a = m.colonies_[c].first_agent;
-    for (const Agent* agent : in_list_order(colonies[c]->agents, colonies[c]->agent_names)) {
+    for (const Agent* agent : detail::in_list_order(colonies[c]->agents, colonies[c]->agent_names, false)) {
       std::vector<ObjectId> objects;
       for (const auto& item : agent->objects.items) objects.push_back(ids.at(item.value));
       std::sort(objects.begin(), objects.end());

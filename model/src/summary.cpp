@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "list_order.hpp"
 #include "xpmc/model/wildcard.hpp"
 
 namespace xpmc::model {
@@ -21,24 +22,6 @@ std::uint32_t count_without_e(const std::optional<Multiset>& set, std::string_vi
 }
 
 // Orders definitions as their list names them; unlisted ones follow.
-template <class Def>
-std::vector<const Def*> in_list_order(const std::vector<Def>& defs, const std::optional<NameList>& list) {
-  std::vector<const Def*> out;
-  if (list) {
-    for (const auto& item : list->items) {
-      for (const auto& d : defs) {
-        if (d.name.value == item.value && std::find(out.begin(), out.end(), &d) == out.end()) {
-          out.push_back(&d);
-          break;
-        }
-      }
-    }
-  }
-  for (const auto& d : defs) {
-    if (std::find(out.begin(), out.end(), &d) == out.end()) out.push_back(&d);
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -55,7 +38,7 @@ Summary summarize(const Model& model) {
   s.global_env_objects = count_without_e(model.global_env, "e");
   s.in_global_env_objects = count_without_e(model.in_global_env, "e");
   s.out_global_env_objects = count_without_e(model.out_global_env, "e");
-  for (const Colony* colony : in_list_order(model.colonies, model.colony_names)) {
+  for (const Colony* colony : detail::in_list_order(model.colonies, model.colony_names, true)) {
     ColonySummary cs;
     cs.name = colony->name.value;
     cs.capacity = colony->capacity ? colony->capacity->value : 0;
@@ -65,7 +48,7 @@ Summary summarize(const Model& model) {
     }
     if (colony->env) note_names(colony->env->items);
     cs.env_objects = count_without_e(colony->env, colony->e());
-    for (const Agent* agent : in_list_order(colony->agents, colony->agent_names)) {
+    for (const Agent* agent : detail::in_list_order(colony->agents, colony->agent_names, true)) {
       AgentSummary as;
       as.name = agent->name.value;
       as.objects = agent->objects.size();
