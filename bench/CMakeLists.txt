@@ -11,3 +11,10 @@ add_executable(xpmc_step_bench step_bench.cpp)
 target_link_libraries(xpmc_step_bench PRIVATE xpmc::model benchmark::benchmark xpmc_flags)
 target_include_directories(xpmc_step_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(xpmc_step_bench PRIVATE XPMC_CORPUS_DIR="${XPMC_CORPUS_DIR}")
+
+# Keep the benchmark from rotting: the test suite runs it briefly (a smoke
+# run that checks it works, not a timing).
+if(XPMC_BUILD_TESTS)
+  add_test(NAME bench.smoke COMMAND xpmc_step_bench --benchmark_filter=disperse --benchmark_min_time=0.01)
+  set_tests_properties(bench.smoke PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "enumerate/disperse/formal")
+endif()

@@ -36,7 +36,7 @@ case "$mode" in
   test)
     install_packages
     cmake -S . -B build/test -G Ninja -DCMAKE_BUILD_TYPE=Debug -DXPMC_SANITIZE=ON \
-      -DXPMC_WARNINGS_AS_ERRORS=ON -DXPMC_BUILD_TESTS=ON >/dev/null
+      -DXPMC_WARNINGS_AS_ERRORS=ON -DXPMC_BUILD_TESTS=ON -DXPMC_BUILD_BENCH=ON >/dev/null
     cmake --build build/test -j "$jobs"
     ctest --test-dir build/test --output-on-failure -j "$jobs"
     ;;
