@@ -136,9 +136,25 @@ void Stepper::cache_requirements(const CompiledAgent& agent, std::uint32_t slot)
   need_count_[slot] = n;
 }
 
-void Stepper::collect_options(std::uint32_t colony, const Configuration& c) {
+bool Stepper::collect_options(std::uint32_t colony, const Configuration& c) {
   const CompiledColony& col = model_.colonies()[colony];
-  for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) applicable(a, c);
+  bool any = false;
+  for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) {
+    any = !applicable(a, c).empty() || any;
+  }
+  return any;
+}
+
+// Lulu skips a colony that halted in every later step (section 6); a lone
+// colony that halts ends the run, so it needs no flag.
+void Stepper::mark_halted(std::uint32_t colony, Configuration& c) const {
+  if (mode_ == Mode::lulu && model_.colonies().size() > 1) c.words[model_.halted_word(colony)] = 1;
+}
+
+// An error step's successor: the configuration before the step, marked error.
+void Stepper::mark_error(const Configuration& from, Configuration& to) const {
+  to.words = from.words;
+  to.words[model_.status_word()] = static_cast<std::uint32_t>(RunStatus::error);
 }
 
 // The non-e right sides a choice takes from environments, into req_scratch_.
@@ -363,15 +379,12 @@ void Stepper::level(std::uint32_t colony, const Configuration& state, double pro
     level(colony + 1, state, probability);
     return;
   }
-  collect_options(colony, state);
-  bool any = false;
-  for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) any = any || option_count_[a] != 0;
+  const bool any = collect_options(colony, state);
   Configuration& next = level_state_[colony];
   if (!any) {
     idle();
     next.words = state.words;
-    // Lulu skips a colony that halted in every later step (section 6).
-    if (mode_ == Mode::lulu && model_.colonies().size() > 1) next.words[model_.halted_word(colony)] = 1;
+    mark_halted(colony, next);
     level(colony + 1, next, probability);
     return;
   }
@@ -380,10 +393,8 @@ void Stepper::level(std::uint32_t colony, const Configuration& state, double pro
   auto run = [&](double p) {
     next.words = state.words;
     if (!execute_colony(colony, next, error)) {
-      Configuration& marked = next;
-      marked.words = from_->words;
-      marked.words[model_.status_word()] = static_cast<std::uint32_t>(RunStatus::error);
-      emit(StepStatus::error, marked, p, &error);
+      mark_error(*from_, next);
+      emit(StepStatus::error, next, p, &error);
       return;
     }
     level(colony + 1, next, p);
@@ -453,11 +464,8 @@ StepStatus Stepper::random_step(const Configuration& from, Random& random, Confi
     const CompiledColony& col = model_.colonies()[c];
     for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) choice_[a] = AgentChoice{};
     if (mode_ == Mode::lulu && to.words[model_.halted_word(c)] != 0) continue;
-    collect_options(c, to);
-    bool any = false;
-    for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) any = any || option_count_[a] != 0;
-    if (!any) {
-      if (mode_ == Mode::lulu && model_.colonies().size() > 1) to.words[model_.halted_word(c)] = 1;
+    if (!collect_options(c, to)) {
+      mark_halted(c, to);
       continue;
     }
     acted = true;
@@ -476,8 +484,7 @@ StepStatus Stepper::random_step(const Configuration& from, Random& random, Confi
     }
     for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) choice[a] = choice_[a];
     if (!execute_colony(c, to, error)) {
-      to.words = from.words;
-      to.words[model_.status_word()] = static_cast<std::uint32_t>(RunStatus::error);
+      mark_error(from, to);
       return StepStatus::error;
     }
   }
@@ -529,7 +536,7 @@ bool Stepper::apply(const Configuration& from, std::span<const AgentChoice> choi
     }
     if (skipped) continue;
     if (!any) {
-      if (mode_ == Mode::lulu && model_.colonies().size() > 1) to.words[model_.halted_word(c)] = 1;
+      mark_halted(c, to);
       continue;
     }
     acted = true;
@@ -550,8 +557,7 @@ bool Stepper::apply(const Configuration& from, std::span<const AgentChoice> choi
       for (std::uint32_t a = col.first_agent; a < col.first_agent + col.agent_count; ++a) choice_[a] = choice[a];
     }
     if (!execute_colony(c, to, error)) {
-      to.words = from.words;
-      to.words[model_.status_word()] = static_cast<std::uint32_t>(RunStatus::error);
+      mark_error(from, to);
       status = StepStatus::error;
       return true;
     }

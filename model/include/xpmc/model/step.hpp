@@ -114,7 +114,9 @@ class Stepper {
   bool present(const CompiledSimpleRule& rule, const Configuration& c) const;
   bool applicable_alone(const CompiledAgent& agent, const CompiledSimpleRule& rule, const Configuration& c) const;
   bool check_program(const CompiledAgent& agent, std::uint32_t program, const Configuration& c, AgentChoice& out);
-  void collect_options(std::uint32_t colony, const Configuration& c);
+  bool collect_options(std::uint32_t colony, const Configuration& c);  // true when some agent has an option
+  void mark_halted(std::uint32_t colony, Configuration& c) const;
+  void mark_error(const Configuration& from, Configuration& to) const;
   std::uint32_t requirements(const CompiledAgent& agent, const AgentChoice& choice);
   bool execute(std::uint32_t agent, const AgentChoice& choice, Configuration& c, StepError& error) const;
   bool execute_colony(std::uint32_t colony, Configuration& c, StepError& error) const;
