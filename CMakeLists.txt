@@ -22,6 +22,7 @@ include(XpmcOptions)
 include(XpmcDependencies)
 
 add_subdirectory(model)
+add_subdirectory(explorer)
 add_subdirectory(cli)
 
 if(XPMC_BUILD_TESTS)

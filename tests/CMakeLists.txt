@@ -19,6 +19,7 @@ function(xpmc_test name)
 endfunction()
 
 add_subdirectory(model)
+add_subdirectory(explorer)
 add_subdirectory(golden)
 add_subdirectory(fuzz)
 add_subdirectory(cli)

@@ -6,6 +6,7 @@
 #include "check_command.hpp"
 #include "exit_codes.hpp"
 #include "simulate_command.hpp"
+#include "verify_command.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"xpmc: verifier of P colony / XP colony robot controllers written in Lulu"};
@@ -16,6 +17,8 @@ int main(int argc, char** argv) {
   CLI::App* check_cmd = xpmc::cli::add_check_command(app, check);
   xpmc::cli::SimulateOptions simulate;
   CLI::App* simulate_cmd = xpmc::cli::add_simulate_command(app, simulate);
+  xpmc::cli::VerifyOptions verify;
+  CLI::App* verify_cmd = xpmc::cli::add_verify_command(app, verify);
 
   try {
     app.parse(argc, argv);
@@ -31,5 +34,6 @@ int main(int argc, char** argv) {
   }
   if (check_cmd->parsed()) return xpmc::cli::run_check(check, std::cout, std::cerr);
   if (simulate_cmd->parsed()) return xpmc::cli::run_simulate(simulate, std::cout, std::cerr);
+  if (verify_cmd->parsed()) return xpmc::cli::run_verify(verify, std::cout, std::cerr);
   return xpmc::cli::kExitBadInput;
 }

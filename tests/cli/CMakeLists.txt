@@ -1,4 +1,4 @@
-xpmc_test(cli_test SOURCES check_command_test.cpp simulate_command_test.cpp LIBS xpmc_cli_commands nlohmann_json::nlohmann_json)
+xpmc_test(cli_test SOURCES check_command_test.cpp simulate_command_test.cpp verify_command_test.cpp LIBS xpmc_cli_commands nlohmann_json::nlohmann_json)
 
 # The binary itself: exit codes as docs/cli.md promises them.
 set(example ${PROJECT_SOURCE_DIR}/examples/light_follower.lulu)
@@ -6,9 +6,15 @@ add_test(NAME cli.check_example COMMAND xpmc check ${example})
 set_tests_properties(cli.check_example PROPERTIES PASS_REGULAR_EXPRESSION "colony pi_light: capacity n = 3, 4 agents")
 add_test(NAME cli.help COMMAND xpmc --help)
 set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "check")
-add_test(NAME cli.usage_error_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc> -DARGS=check;--no-such-flag
+add_test(NAME cli.usage_error_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc> -DARGS=check|--no-such-flag
          -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 add_test(NAME cli.missing_file_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
-         -DARGS=check;/nonexistent/file.lulu -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+         -DARGS=check|/nonexistent/file.lulu -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 add_test(NAME cli.no_subcommand_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc> -DARGS=
          -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME cli.verify_example COMMAND xpmc verify ${example} -p "no_error; counts_fit(255)")
+set_tests_properties(cli.verify_example PROPERTIES PASS_REGULAR_EXPRESSION "holds: 2 hold, 0 violated, 0 inconclusive")
+add_test(NAME cli.verify_bad_property_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
+         "-DARGS=verify|${example}|-p|AG nosuch[x]" -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME cli.verify_limit_exits_3 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
+         -DARGS=verify|${example}|--max-depth|1 -DEXPECT=3 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)

@@ -1,4 +1,6 @@
-# cmake -DCMD=<program> -DARGS=<a;b;c> -DEXPECT=<code> -P expect_exit.cmake
+# cmake -DCMD=<program> -DARGS=<a|b|c> -DEXPECT=<code> -P expect_exit.cmake
+# (arguments separated by '|': add_test would split a ';' list into arguments of cmake itself)
+string(REPLACE "|" ";" ARGS "${ARGS}")
 execute_process(COMMAND ${CMD} ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc STREQUAL "${EXPECT}")
   message(FATAL_ERROR "expected exit code ${EXPECT}, got ${rc}\nstdout:\n${out}\nstderr:\n${err}")

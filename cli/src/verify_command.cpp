@@ -1,0 +1,492 @@
+#include "verify_command.hpp"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cctype>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "exit_codes.hpp"
+#include "trace_format.hpp"
+#include "xpmc/explorer/check.hpp"
+#include "xpmc/explorer/colony_system.hpp"
+#include "xpmc/explorer/explore.hpp"
+#include "xpmc/explorer/property.hpp"
+
+namespace xpmc::cli {
+
+namespace {
+
+namespace ex = xpmc::explorer;
+using model::CompiledModel;
+using model::Configuration;
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted.store(true); }
+
+std::string human_bytes(double bytes) {
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  int u = 0;
+  while (bytes >= 1024 && u < 4) {
+    bytes /= 1024;
+    ++u;
+  }
+  return u == 0 ? fmt::format("{:.0f} B", bytes) : fmt::format("{:.1f} {}", bytes, units[u]);
+}
+
+std::string human_rate(double per_second) {
+  if (per_second >= 1e6) return fmt::format("{:.2f} M", per_second / 1e6);
+  if (per_second >= 1e3) return fmt::format("{:.1f} k", per_second / 1e3);
+  return fmt::format("{:.0f} ", per_second);
+}
+
+std::size_t peak_rss_bytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<std::size_t>(usage.ru_maxrss) * 1024;  // Linux reports KiB
+}
+
+// One property source: a file, a --property text, or the defaults.
+struct PropertySource {
+  std::unique_ptr<model::SourceFile> file;
+  std::vector<ex::Property> properties;
+  std::unique_ptr<ex::PropertyChecker> checker;
+};
+
+// One step of a trace, rebuilt from two consecutive configurations by
+// finding the successor that leads from one to the other.
+struct TraceStep {
+  model::StepStatus status = model::StepStatus::finished;
+  std::vector<model::AgentChoice> choice;
+  model::StepError error;
+  Configuration after;
+};
+
+bool rebuild_step(model::Stepper& stepper, const Configuration& from, const Configuration& to, TraceStep& step) {
+  if (stepper.enumerate(from) != model::StepStatus::finished) return false;
+  for (const auto& s : stepper.successors()) {
+    if (!std::equal(s.words.begin(), s.words.end(), to.words.begin(), to.words.end())) continue;
+    step.status = s.status;
+    step.choice.assign(s.choice.begin(), s.choice.end());
+    step.error = s.error;
+    step.after = to;
+    return true;
+  }
+  return false;
+}
+
+struct Trace {
+  std::vector<Configuration> configurations;  // [0] initial
+  std::vector<TraceStep> steps;
+  std::optional<std::size_t> loop_start;      // the configuration after this step recurs at the end
+  bool terminal_loop = false;
+};
+
+Trace rebuild(const ex::Evidence& evidence, const ex::ExploredGraph& graph, model::Stepper& stepper) {
+  Trace t;
+  for (std::uint32_t s : evidence.states) t.configurations.push_back(Configuration{graph.words(s)});
+  if (evidence.overflow) t.configurations.push_back(Configuration{evidence.overflow->words});
+  if (evidence.loop_start) {
+    if (*evidence.loop_start + 1 == evidence.states.size() && graph.terminal(evidence.states.back())) {
+      t.terminal_loop = true;
+    } else {
+      // close the cycle: one more step, back to the loop's first configuration
+      t.configurations.push_back(t.configurations[*evidence.loop_start]);
+    }
+    t.loop_start = *evidence.loop_start;
+  }
+  for (std::size_t i = 0; i + 1 < t.configurations.size(); ++i) {
+    TraceStep step;
+    if (!rebuild_step(stepper, t.configurations[i], t.configurations[i + 1], step)) {
+      throw std::logic_error(fmt::format("internal error: step {} of the evidence is not a step of the model", i + 1));
+    }
+    t.steps.push_back(std::move(step));
+  }
+  return t;
+}
+
+nlohmann::json trace_json(const Trace& t, const RunnableModel& r, const std::string& file, model::Mode mode,
+                          const std::string& what) {
+  const CompiledModel& m = *r.compiled;
+  nlohmann::json doc = trace_header(file, mode, r.expansion, r.uses_wildcards, m);
+  doc["evidence"] = what;
+  nlohmann::json steps = nlohmann::json::array();
+  for (std::size_t i = 0; i < t.steps.size(); ++i) {
+    const TraceStep& s = t.steps[i];
+    nlohmann::json j = {{"step", i + 1},
+                        {"status", model::to_string(s.status)},
+                        {"choices", choices_json(m, s.choice)},
+                        {"configuration", m.to_text(s.after)}};
+    if (s.status == model::StepStatus::error) j["error"] = error_json(m, s.error);
+    steps.push_back(std::move(j));
+  }
+  doc["steps"] = std::move(steps);
+  const Configuration& last = t.configurations.back();
+  const bool error = last.words[m.status_word()] != 0;
+  doc["result"] = error ? "error" : t.terminal_loop ? "halted" : t.loop_start ? "lasso" : "path";
+  if (t.loop_start) doc["loop_start"] = *t.loop_start;
+  doc["final"] = m.to_text(last);
+  return doc;
+}
+
+void print_trace(const Trace& t, const CompiledModel& m, std::ostream& out) {
+  out << fmt::format("      initial: {}\n", m.to_text(t.configurations.front()));
+  for (std::size_t i = 0; i < t.steps.size(); ++i) {
+    std::ostringstream step;
+    print_step_text(m, i + 1, t.steps[i].status, t.steps[i].choice, t.configurations[i], t.steps[i].after, step);
+    std::istringstream lines(step.str());
+    for (std::string line; std::getline(lines, line);) out << "      " << line << "\n";
+    if (t.steps[i].status == model::StepStatus::error) {
+      out << "        " << error_text(m, t.steps[i].error) << "\n";
+    }
+    if (t.loop_start && i + 1 == t.steps.size() && !t.terminal_loop) {
+      out << fmt::format("      (back to the configuration after step {}: the cycle repeats)\n", *t.loop_start);
+    }
+  }
+  if (t.terminal_loop) out << "      (a terminal configuration: it stays so forever)\n";
+  out << fmt::format("      final: {}\n", m.to_text(t.configurations.back()));
+}
+
+std::string file_stem(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+    if (out.size() >= 40) break;
+  }
+  while (!out.empty() && out.back() == '_') out.pop_back();
+  return out.empty() ? "property" : out;
+}
+
+}  // namespace
+
+std::optional<std::size_t> parse_memory_size(const std::string& text) {
+  std::size_t i = 0;
+  unsigned long long value = 0;
+  if (text.empty() || !std::isdigit(static_cast<unsigned char>(text[0]))) return std::nullopt;
+  while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) {
+    const unsigned digit = static_cast<unsigned>(text[i] - '0');
+    if (value > (~0ull - digit) / 10) return std::nullopt;
+    value = value * 10 + digit;
+    ++i;
+  }
+  std::string unit = text.substr(i);
+  for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  unsigned shift = 0;
+  if (unit.empty() || unit == "B") {
+    shift = 0;
+  } else if (unit == "K" || unit == "KB" || unit == "KIB") {
+    shift = 10;
+  } else if (unit == "M" || unit == "MB" || unit == "MIB") {
+    shift = 20;
+  } else if (unit == "G" || unit == "GB" || unit == "GIB") {
+    shift = 30;
+  } else if (unit == "T" || unit == "TB" || unit == "TIB") {
+    shift = 40;
+  } else {
+    return std::nullopt;
+  }
+  if (shift && value > (~0ull >> shift)) return std::nullopt;
+  return static_cast<std::size_t>(value << shift);
+}
+
+CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
+  CLI::App* cmd = app.add_subcommand("verify", "Explore every reachable configuration and check properties");
+  cmd->add_option("FILE", options.file, "Lulu file (.lulu)")->required();
+  cmd->add_option("--props", options.property_files, "Property file (docs/properties.md); may repeat");
+  cmd->add_option("-p,--property", options.properties, "One property, as in a property file; may repeat");
+  cmd->add_option("--mode", options.mode, "Semantics: lulu (as the Lulu simulators and firmware) or formal")
+      ->check(CLI::IsMember({"lulu", "formal"}));
+  cmd->add_option("--search", options.search, "Search order: bfs (shortest counterexamples) or dfs")
+      ->check(CLI::IsMember({"bfs", "dfs"}));
+  cmd->add_option("--max-states", options.max_states, "Stop after storing this many states (inconclusive)");
+  cmd->add_option("--max-depth", options.max_depth, "Do not expand states this many steps deep (inconclusive)");
+  cmd->add_option("--max-memory", options.max_memory,
+                  "Stop when the search's own structures pass this size, e.g. 512M, 2G (inconclusive)");
+  cmd->add_option("--time-limit", options.time_limit, "Stop after this many seconds (inconclusive)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--count-bound", options.count_bound,
+                  "Largest environment count explored; a state past it is a 'bound exceeded' finding")
+      ->check(CLI::Range(1u, 0x7fffffffu));
+  cmd->add_flag("--json", options.json, "Print the whole report as JSON, traces included");
+  cmd->add_option("--trace-dir", options.trace_dir,
+                  "Write each counterexample or witness there as a trace for 'xpmc simulate --replay'");
+  cmd->add_flag("--strict", options.strict, "Treat every Lulu leniency as an error");
+  cmd->add_flag("--no-progress", options.no_progress, "No progress line on stderr");
+  cmd->add_flag("--progress", options.progress_given, "A progress line on stderr even when it is no terminal");
+  add_expansion_options(cmd, options.expansion);
+  return cmd;
+}
+
+int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& err) {
+  const auto mode = model::parse_mode(options.mode);
+  if (!mode) {
+    err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
+    return kExitBadInput;
+  }
+  std::size_t max_memory = 0;
+  if (!options.max_memory.empty()) {
+    auto size = parse_memory_size(options.max_memory);
+    if (!size || *size == 0) {
+      err << fmt::format("xpmc: error: --max-memory '{}' is not a size such as 512M or 2G\n", options.max_memory);
+      return kExitBadInput;
+    }
+    max_memory = *size;
+  }
+  auto runnable = read_runnable(options.file, options.strict, options.expansion, err);
+  if (!runnable) return kExitBadInput;
+  const CompiledModel& m = *runnable->compiled;
+  ex::ColonySystem system(m, *mode);
+
+  // Properties: every file, then every --property, else the defaults.
+  std::vector<PropertySource> sources;
+  bool bad = false;
+  auto add_source = [&](std::unique_ptr<model::SourceFile> file) {
+    PropertySource src;
+    src.file = std::move(file);
+    model::Diagnostics diagnostics;
+    src.properties = ex::parse_properties(*src.file, diagnostics);
+    if (!diagnostics.has_errors()) {
+      src.checker = ex::PropertyChecker::bind(src.properties, system, diagnostics);
+    }
+    err << model::render(diagnostics, *src.file);
+    if (diagnostics.has_errors()) bad = true;
+    sources.push_back(std::move(src));
+  };
+  for (const auto& path : options.property_files) {
+    std::string why;
+    auto file = model::read_source_file(path, why);
+    if (!file) {
+      err << fmt::format("xpmc: error: {}\n", why);
+      return kExitBadInput;
+    }
+    add_source(std::make_unique<model::SourceFile>(std::move(*file)));
+  }
+  for (std::size_t i = 0; i < options.properties.size(); ++i) {
+    add_source(std::make_unique<model::SourceFile>(fmt::format("<property {}>", i + 1), options.properties[i]));
+  }
+  const bool defaults = sources.empty();
+  if (defaults) add_source(std::make_unique<model::SourceFile>("<default properties>", "no_error; counts_fit(255);"));
+  if (bad) return kExitBadInput;
+  std::size_t property_count = 0;
+  for (const auto& s : sources) property_count += s.properties.size();
+  if (property_count == 0) {
+    err << "xpmc: error: the property files hold no property\n";
+    return kExitBadInput;
+  }
+
+  ex::ExploreOptions eo;
+  eo.order = options.search == "dfs" ? ex::SearchOrder::dfs : ex::SearchOrder::bfs;
+  eo.max_states = options.max_states;
+  eo.max_depth = options.max_depth;
+  eo.max_memory = max_memory;
+  eo.time_limit = options.time_limit;
+  eo.count_bound = options.count_bound;
+  eo.keep_edges = std::any_of(sources.begin(), sources.end(), [](const auto& s) { return s.checker->needs_edges(); });
+  const bool show_progress = !options.no_progress && (options.progress_given || isatty(STDERR_FILENO));
+  if (show_progress) {
+    eo.progress = [&err](const ex::Progress& p) {
+      err << fmt::format("\r  {} states, {} transitions, depth {}, {}states/s, {}   ", p.states, p.transitions,
+                         p.depth, human_rate(p.seconds > 0 ? static_cast<double>(p.states) / p.seconds : 0),
+                         human_bytes(static_cast<double>(p.memory_bytes)))
+          << std::flush;
+    };
+  }
+  g_interrupted.store(false);
+  eo.interrupt = &g_interrupted;
+  auto previous = std::signal(SIGINT, on_interrupt);
+  ex::ExploreResult result = ex::explore(system, eo);
+  std::signal(SIGINT, previous);
+  if (show_progress) err << "\n";
+
+  const ex::ExploredGraph& graph = *result.graph;
+  const ex::Statistics& st = result.statistics;
+  std::vector<std::pair<const PropertySource*, ex::PropertyResult>> results;
+  for (const auto& s : sources) {
+    for (auto& r : s.checker->check(result)) results.emplace_back(&s, std::move(r));
+  }
+
+  // Findings that are not properties: counts past the bound, and counts
+  // past 255 (the firmware's uint8_t).
+  model::Stepper stepper(m, *mode);
+  struct Finding {
+    std::string kind, message;
+    std::optional<ex::Evidence> evidence;
+  };
+  std::vector<Finding> findings;
+  for (const ex::Overflow& o : result.overflows) {
+    ex::Evidence e;
+    e.what = fmt::format("a shortest path to a state where {} passes the count bound", system.word_text(o.word));
+    if (o.parent != ex::StateStore::kNone) e.states = graph.path_to(o.parent);
+    e.overflow = o;
+    findings.push_back({"bound-exceeded",
+                        fmt::format("{} reaches {} at depth {}, past --count-bound {}: the search did not go on "
+                                    "from there",
+                                    system.word_text(o.word), o.words[o.word], o.depth, options.count_bound),
+                        std::move(e)});
+  }
+  if (auto f = ex::find_count_above(result, system, 255)) {
+    findings.push_back({"firmware-overflow",
+                        fmt::format("{} reaches {}: the Kilobot firmware's uint8_t count would wrap",
+                                    system.word_text(f->word), f->value),
+                        std::move(f->evidence)});
+  }
+  if (result.internal_error) {
+    err << fmt::format("xpmc: internal error: the domain analysis missed a value of {} (please report)\n",
+                       system.word_text(result.internal_error->word));
+  }
+
+  std::size_t violated = 0, inconclusive = 0, holds = 0;
+  for (const auto& [src, r] : results) {
+    if (r.verdict == ex::Verdict::violated) ++violated;
+    if (r.verdict == ex::Verdict::inconclusive) ++inconclusive;
+    if (r.verdict == ex::Verdict::holds) ++holds;
+  }
+  const std::string overall = violated ? "violated" : inconclusive ? "inconclusive" : "holds";
+  const int code = violated ? kExitViolated : inconclusive ? kExitInconclusive : kExitHolds;
+
+  // Traces: rebuilt once, written to --trace-dir and into the JSON.
+  std::size_t trace_number = 0;
+  std::error_code fs_error;
+  if (!options.trace_dir.empty()) std::filesystem::create_directories(options.trace_dir, fs_error);
+  if (fs_error) {
+    err << fmt::format("xpmc: error: cannot create '{}': {}\n", options.trace_dir, fs_error.message());
+    return kExitBadInput;
+  }
+  auto write_trace = [&](const nlohmann::json& doc, const std::string& label) -> std::string {
+    if (options.trace_dir.empty()) return {};
+    ++trace_number;
+    const auto path = std::filesystem::path(options.trace_dir) / fmt::format("{:02}-{}.json", trace_number,
+                                                                               file_stem(label));
+    std::ofstream f(path);
+    f << doc.dump(2) << "\n";
+    if (!f) {
+      err << fmt::format("xpmc: error: cannot write '{}'\n", path.string());
+      return {};
+    }
+    return path.string();
+  };
+
+  const std::string limit_text = result.limit == ex::Limit::none ? "" : std::string(ex::to_string(result.limit));
+  if (options.json) {
+    nlohmann::json doc;
+    doc["format"] = "xpmc-verify";
+    doc["version"] = 1;
+    doc["file"] = options.file;
+    doc["mode"] = options.mode;
+    doc["search"] = options.search;
+    doc["count_bound"] = options.count_bound;
+    doc["expansion"] = trace_header(options.file, *mode, runnable->expansion, runnable->uses_wildcards, m)["expansion"];
+    doc["exploration"] = {{"states", st.states},
+                          {"transitions", st.transitions},
+                          {"depth", st.depth},
+                          {"complete", result.complete()},
+                          {"limit", limit_text.empty() ? nlohmann::json(nullptr) : nlohmann::json(limit_text)},
+                          {"seconds", st.seconds},
+                          {"states_per_second", st.states_per_second()},
+                          {"state_words", st.state_words},
+                          {"state_bits", st.state_bits},
+                          {"state_bytes", st.state_bytes},
+                          {"bytes_per_state", st.bytes_per_state()},
+                          {"memory_bytes", st.memory_bytes},
+                          {"peak_memory_bytes", st.peak_memory_bytes},
+                          {"peak_rss_bytes", peak_rss_bytes()}};
+    nlohmann::json fj = nlohmann::json::array();
+    for (const auto& f : findings) {
+      nlohmann::json j = {{"kind", f.kind}, {"message", f.message}};
+      if (f.evidence) {
+        auto t = trace_json(rebuild(*f.evidence, graph, stepper), *runnable, options.file, *mode, f.evidence->what);
+        if (auto path = write_trace(t, f.kind); !path.empty()) j["trace_file"] = path;
+        j["trace"] = std::move(t);
+      }
+      fj.push_back(std::move(j));
+    }
+    doc["findings"] = std::move(fj);
+    nlohmann::json pj = nlohmann::json::array();
+    for (const auto& [src, r] : results) {
+      const ex::Property& p = *r.property;
+      nlohmann::json j = {{"name", p.name},
+                          {"kind", std::string(ex::to_string(p.kind))},
+                          {"text", p.text},
+                          {"source", fmt::format("{}:{}:{}", src->file->name(), p.range.begin.line,
+                                                 p.range.begin.column)},
+                          {"verdict", std::string(ex::to_string(r.verdict))},
+                          {"message", r.message}};
+      if (r.latency) {
+        j["latency"] = {{"p_states", r.latency->p_states},
+                        {"min", r.latency->min ? nlohmann::json(*r.latency->min) : nlohmann::json(nullptr)},
+                        {"max", r.latency->max ? nlohmann::json(*r.latency->max) : nlohmann::json(nullptr)},
+                        {"unbounded", r.latency->unbounded}};
+      }
+      nlohmann::json ev = nlohmann::json::array();
+      for (const auto& e : r.evidence) {
+        auto t = trace_json(rebuild(e, graph, stepper), *runnable, options.file, *mode, e.what);
+        nlohmann::json item = {{"what", e.what}};
+        if (auto path = write_trace(t, p.name.empty() ? p.text : p.name); !path.empty()) item["trace_file"] = path;
+        item["trace"] = std::move(t);
+        ev.push_back(std::move(item));
+      }
+      j["evidence"] = std::move(ev);
+      pj.push_back(std::move(j));
+    }
+    doc["properties"] = std::move(pj);
+    doc["result"] = overall;
+    out << doc.dump(2) << "\n";
+    return code;
+  }
+
+  out << fmt::format("verify {}: mode {}, {} search, count bound {}", options.file, options.mode, options.search,
+                     options.count_bound);
+  if (runnable->uses_wildcards) {
+    out << fmt::format(", wildcards {} over robots 0..{} (own id {})", model::to_string(runnable->expansion.flavour),
+                       runnable->expansion.robots - 1, runnable->expansion.own_id);
+  }
+  if (defaults) out << "\n(no property given: checking no_error and counts_fit(255))";
+  out << fmt::format("\nexplored {} states and {} transitions to depth {}: {}, in {:.3f} s ({}states/s)\n", st.states,
+                     st.transitions, st.depth,
+                     result.complete() ? "complete"
+                     : result.limit != ex::Limit::none
+                         ? fmt::format("INCOMPLETE (stopped at {})", ex::to_string(result.limit))
+                         : std::string("INCOMPLETE (bound exceeded)"),
+                     st.seconds, human_rate(st.states_per_second()));
+  out << fmt::format("state: {} words packed into {} bits ({} bytes); {:.1f} bytes per stored state; peak memory {} "
+                     "(process {})\n",
+                     st.state_words, st.state_bits, st.state_bytes, st.bytes_per_state(),
+                     human_bytes(static_cast<double>(st.peak_memory_bytes)),
+                     human_bytes(static_cast<double>(peak_rss_bytes())));
+  for (const auto& f : findings) {
+    out << fmt::format("\n{}: {}\n", f.kind, f.message);
+    if (f.evidence) {
+      const Trace t = rebuild(*f.evidence, graph, stepper);
+      out << fmt::format("    {}:\n", f.evidence->what);
+      print_trace(t, m, out);
+      const auto path = write_trace(trace_json(t, *runnable, options.file, *mode, f.evidence->what), f.kind);
+      if (!path.empty()) out << fmt::format("    trace written to {}\n", path);
+    }
+  }
+  out << "\n";
+  for (const auto& [src, r] : results) {
+    const ex::Property& p = *r.property;
+    const std::string label = p.name.empty() ? p.text : fmt::format("{}: {}", p.name, p.text);
+    const std::string verdict = r.verdict == ex::Verdict::violated ? "VIOLATED" : std::string(ex::to_string(r.verdict));
+    out << fmt::format("{:<13} {}\n    {}\n", verdict, label, r.message);
+    for (const auto& e : r.evidence) {
+      const Trace t = rebuild(e, graph, stepper);
+      out << fmt::format("    {}:\n", e.what);
+      print_trace(t, m, out);
+      const auto path =
+          write_trace(trace_json(t, *runnable, options.file, *mode, e.what), p.name.empty() ? p.text : p.name);
+      if (!path.empty()) out << fmt::format("    trace written to {}\n", path);
+    }
+  }
+  out << fmt::format("\n{}: {} hold, {} violated, {} inconclusive\n", overall, holds, violated, inconclusive);
+  return code;
+}
+
+}  // namespace xpmc::cli

@@ -1,0 +1,46 @@
+// `xpmc verify FILE`: explores every reachable configuration of a colony or
+// swarm and checks properties on them, with a replayable trace as evidence
+// for each verdict that has one.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "model_input.hpp"
+
+namespace xpmc::cli {
+
+struct VerifyOptions {
+  std::string file;
+  std::vector<std::string> property_files;  // --props
+  std::vector<std::string> properties;      // --property, one property each
+  std::string mode = "lulu";
+  std::string search = "bfs";
+  std::uint64_t max_states = 0;
+  std::uint32_t max_depth = 0;
+  std::string max_memory;                   // e.g. 512M, 2G; empty: no limit
+  double time_limit = 0;                    // seconds
+  std::uint32_t count_bound = 255;
+  bool json = false;
+  std::string trace_dir;                    // writes each trace there as FILE.json
+  bool strict = false;
+  bool no_progress = false;
+  bool progress_given = false;              // --progress: even when stderr is no terminal
+  ExpansionOptions expansion{};
+};
+
+CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options);
+
+/// Exit code: 0 every property holds, 1 one is violated, 2 bad input, 3
+/// none is violated but one is inconclusive (a limit or the count bound
+/// was reached first).
+int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& err);
+
+/// Parses a memory size such as `512M`, `2G`, `1048576`, `64KiB`.
+std::optional<std::size_t> parse_memory_size(const std::string& text);
+
+}  // namespace xpmc::cli

@@ -1,0 +1,12 @@
+xpmc_module(explorer
+  SOURCES
+    src/check.cpp
+    src/colony_system.cpp
+    src/explore.cpp
+    src/property.cpp
+    src/property_printer.cpp
+    src/property_syntax.cpp
+    src/state_store.cpp
+  PUBLIC_DEPS xpmc::model)
+# xxHash is used header-only (XXH_INLINE_ALL), so nothing is linked.
+target_include_directories(xpmc_explorer PRIVATE ${XXHASH_INCLUDE_DIRS})

@@ -1,0 +1,57 @@
+// The bare colony or P swarm as a transition system: its configurations
+// (model/compiled.hpp) are the states, model::Stepper's successors are the
+// transitions, and the atoms are object counts in agents and environments.
+#pragma once
+
+#include <memory>
+
+#include "xpmc/explorer/system.hpp"
+#include "xpmc/model/compiled.hpp"
+#include "xpmc/model/step.hpp"
+
+namespace xpmc::explorer {
+
+class ColonySystem final : public TransitionSystem {
+ public:
+  /// `model` must outlive the system.
+  ColonySystem(const model::CompiledModel& model, model::Mode mode);
+
+  const model::CompiledModel& model() const noexcept { return model_; }
+  model::Mode mode() const noexcept { return stepper_.mode(); }
+  model::Stepper& stepper() noexcept { return stepper_; }
+
+  std::uint32_t word_count() const override { return model_.word_count(); }
+  std::vector<WordDomain> domains() const override;
+  std::vector<std::vector<std::uint32_t>> initial_states() const override;
+  model::StepStatus expand(std::span<const std::uint32_t> state) override;
+  bool error_state(std::span<const std::uint32_t> state) const override {
+    return state[model_.status_word()] == static_cast<std::uint32_t>(model::RunStatus::error);
+  }
+  std::size_t successor_count() const override { return stepper_.successors().size(); }
+  std::span<const std::uint32_t> successor(std::size_t i) const override { return stepper_.successors()[i].words; }
+  std::string state_text(std::span<const std::uint32_t> state) const override;
+  std::string word_text(std::uint32_t word) const override;
+  std::unique_ptr<Term> resolve(const Expr& atom, model::Diagnostics& diagnostics) const override;
+
+  /// What the domain analysis found: the objects each agent can ever hold
+  /// and each environment can ever contain (over-approximations, closed
+  /// under every rule whose left side can be present), and which
+  /// environments can grow without bound (a rule swaps a non-`e` object
+  /// into them against their `e`).
+  const std::vector<std::vector<bool>>& agent_objects() const noexcept { return agent_objects_; }
+  const std::vector<std::vector<bool>>& env_objects() const noexcept { return env_objects_; }
+  const std::vector<bool>& env_unbounded() const noexcept { return env_unbounded_; }
+
+ private:
+  void analyse();
+
+  const model::CompiledModel& model_;
+  model::Stepper stepper_;
+  model::Configuration scratch_;
+  std::vector<std::vector<bool>> agent_objects_;  // per agent, per object
+  std::vector<std::vector<bool>> env_objects_;    // per environment, per object
+  std::vector<bool> env_unbounded_;
+  std::vector<std::uint32_t> env_total_;          // per environment: initial total (its bound when bounded)
+};
+
+}  // namespace xpmc::explorer

@@ -1,0 +1,280 @@
+// `xpmc verify` through its library entry point: verdicts and exit codes,
+// every limit giving exit code 3, the count bound's findings, located
+// errors in properties, and every trace it writes replaying through
+// `xpmc simulate --replay`.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "corpus.hpp"
+#include "exit_codes.hpp"
+#include "simulate_command.hpp"
+#include "verify_command.hpp"
+
+namespace {
+
+using xpmc::cli::SimulateOptions;
+using xpmc::cli::VerifyOptions;
+
+struct Outcome {
+  int code;
+  std::string out, err;
+};
+
+Outcome verify(VerifyOptions options) {
+  options.no_progress = true;
+  std::ostringstream out, err;
+  const int code = xpmc::cli::run_verify(options, out, err);
+  return {code, out.str(), err.str()};
+}
+
+Outcome replay(const std::string& model, const std::string& trace) {
+  SimulateOptions o;
+  o.file = model;
+  o.replay = trace;
+  std::ostringstream out, err;
+  const int code = xpmc::cli::run_simulate(o, out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::filesystem::path temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("xpmc_verify_test_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string write(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+bool contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
+
+// s0 -> s1 | s2 -> ... as in tests/explorer: latency s0 ~> s3 is 2..3 steps.
+const char* const kChain =
+    "pi = {\n"
+    "    A = {s0, s1, s2, s3, s4};\n"
+    "    e = e;\n"
+    "    f = f;\n"
+    "    n = 1;\n"
+    "    env = {};\n"
+    "    B = {ag};\n"
+    "    ag = ({s0}; < s0->s1 >, < s0->s2 >, < s1->s3 >, < s2->s4 >, < s4->s3 >, < s3->s0 >);\n"
+    "}\n";
+
+// An environment that grows by one x every two steps.
+const char* const kGrowth =
+    "pi = {\n"
+    "    A = {x};\n"
+    "    e = e;\n"
+    "    f = f;\n"
+    "    n = 1;\n"
+    "    env = {};\n"
+    "    B = {ag};\n"
+    "    ag = ({e}; < e->x >, < x<->e >);\n"
+    "}\n";
+
+// Two agents both taking the only x: error at step 1.
+const char* const kRace =
+    "pi = {\n"
+    "    A = {a, x};\n"
+    "    e = e;\n"
+    "    f = f;\n"
+    "    n = 1;\n"
+    "    env = {x};\n"
+    "    B = {p, q};\n"
+    "    p = ({a}; < a<->x >);\n"
+    "    q = ({a}; < a<->x >);\n"
+    "}\n";
+
+TEST(Verify, DefaultPropertiesHoldOnTheExample) {
+  VerifyOptions o;
+  o.file = (xpmc::testing::source_dir() / "examples" / "light_follower.lulu").string();
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitHolds) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "no property given: checking no_error and counts_fit(255)"));
+  EXPECT_TRUE(contains(r.out, "complete"));
+}
+
+TEST(Verify, LatencyAndCtlVerdictsWithReplayableTraces) {
+  const auto dir = temp_dir("chain");
+  const auto model = write(dir, "chain.lulu", kChain);
+  const auto props = write(dir, "chain.props",
+                           "# the chain's latencies\n"
+                           "up: latency ag[s0] > 0 ~> ag[s3] > 0;\n"
+                           "never_s4: latency ag[s0] ~> ag[s4];\n"
+                           "AG EF ag[s0];\n"
+                           "AF ag[s4];\n"
+                           "reachable ag[s4];\n"
+                           "deadlock_free;\n");
+  VerifyOptions o;
+  o.file = model;
+  o.property_files = {props};
+  o.trace_dir = (dir / "traces").string();
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "min 2 max 3 steps over 1 P-state")) << r.out;
+  EXPECT_TRUE(contains(r.out, "Q can be avoided forever")) << r.out;
+  EXPECT_TRUE(contains(r.out, "violated: 4 hold, 2 violated, 0 inconclusive")) << r.out;
+  std::size_t traces = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.trace_dir)) {
+    const auto rr = replay(model, entry.path().string());
+    EXPECT_EQ(rr.code, xpmc::cli::kExitHolds) << entry.path() << rr.out << rr.err;
+    EXPECT_TRUE(contains(rr.out, "every step applies")) << rr.out << rr.err;
+    ++traces;
+  }
+  // up: longest + shortest; never_s4: a lasso; AF ag[s4]: a lasso; reachable: a path
+  EXPECT_EQ(traces, 5u);
+}
+
+TEST(Verify, JsonReportAndErrorTraces) {
+  const auto dir = temp_dir("race");
+  const auto model = write(dir, "race.lulu", kRace);
+  VerifyOptions o;
+  o.file = model;
+  o.properties = {"no_error", "deadlock_free", "invariant env[x] <= 1"};
+  o.json = true;
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["format"], "xpmc-verify");
+  EXPECT_EQ(doc["exploration"]["states"], 2);
+  EXPECT_EQ(doc["exploration"]["complete"], true);
+  EXPECT_EQ(doc["result"], "violated");
+  ASSERT_EQ(doc["properties"].size(), 3u);
+  EXPECT_EQ(doc["properties"][0]["verdict"], "violated");
+  EXPECT_EQ(doc["properties"][0]["source"], "<property 1>:1:1");
+  EXPECT_EQ(doc["properties"][1]["verdict"], "holds");
+  EXPECT_EQ(doc["properties"][2]["verdict"], "holds");
+  const auto& trace = doc["properties"][0]["evidence"][0]["trace"];
+  EXPECT_EQ(trace["result"], "error");
+  ASSERT_EQ(trace["steps"].size(), 1u);
+  EXPECT_EQ(trace["steps"][0]["status"], "error");
+  EXPECT_EQ(trace["steps"][0]["error"]["agent"], "q");
+  const auto path = write(dir, "trace.json", trace.dump());
+  const auto rr = replay(model, path);
+  EXPECT_EQ(rr.code, xpmc::cli::kExitViolated) << rr.out << rr.err;  // the replay ends in the error state
+  EXPECT_TRUE(contains(rr.out, "every step applies")) << rr.out << rr.err;
+}
+
+TEST(Verify, EveryLimitIsInconclusiveWithExitCode3) {
+  const auto dir = temp_dir("limits");
+  const auto model = write(dir, "growth.lulu", kGrowth);
+  auto base = [&] {
+    VerifyOptions o;
+    o.file = model;
+    o.properties = {"invariant env[x] >= 0"};
+    o.count_bound = 100000000;
+    return o;
+  };
+  {
+    auto o = base();
+    o.max_states = 10;
+    const auto r = verify(o);
+    EXPECT_EQ(r.code, xpmc::cli::kExitInconclusive) << r.out;
+    EXPECT_TRUE(contains(r.out, "stopped at max-states")) << r.out;
+  }
+  {
+    auto o = base();
+    o.max_depth = 7;
+    const auto r = verify(o);
+    EXPECT_EQ(r.code, xpmc::cli::kExitInconclusive) << r.out;
+    EXPECT_TRUE(contains(r.out, "stopped at max-depth")) << r.out;
+  }
+  {
+    auto o = base();
+    o.max_memory = "1M";
+    const auto r = verify(o);
+    EXPECT_EQ(r.code, xpmc::cli::kExitInconclusive) << r.out;
+    EXPECT_TRUE(contains(r.out, "stopped at max-memory")) << r.out;
+  }
+  {
+    auto o = base();
+    o.time_limit = 0.2;
+    const auto r = verify(o);
+    EXPECT_EQ(r.code, xpmc::cli::kExitInconclusive) << r.out;
+    EXPECT_TRUE(contains(r.out, "stopped at time-limit")) << r.out;
+  }
+  {
+    // a violation found before the limit still decides: exit 1
+    auto o = base();
+    o.max_states = 10;
+    o.properties = {"invariant env[x] <= 2"};
+    EXPECT_EQ(verify(o).code, xpmc::cli::kExitViolated);
+  }
+}
+
+TEST(Verify, CountBoundFindingsAndFirmwareOverflow) {
+  const auto dir = temp_dir("bound");
+  const auto model = write(dir, "growth.lulu", kGrowth);
+  VerifyOptions o;
+  o.file = model;
+  o.trace_dir = (dir / "traces").string();
+  const auto r = verify(o);  // the defaults: no_error, counts_fit(255)
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out;
+  EXPECT_TRUE(contains(r.out, "bound-exceeded: the count of x in the env of colony pi reaches 256 at depth 512"))
+      << r.out;
+  EXPECT_TRUE(contains(r.out, "firmware-overflow")) << r.out;
+  EXPECT_TRUE(contains(r.out, "INCOMPLETE (bound exceeded)")) << r.out;
+  std::size_t traces = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.trace_dir)) {
+    const auto rr = replay(model, entry.path().string());
+    EXPECT_EQ(rr.code, xpmc::cli::kExitHolds) << entry.path() << rr.out << rr.err;
+    EXPECT_TRUE(contains(rr.out, "replayed 512 steps")) << rr.out;
+    ++traces;
+  }
+  EXPECT_EQ(traces, 3u);  // bound-exceeded, firmware-overflow, counts_fit(255)
+  // a higher bound: no bound exceeded below it, and no_error is inconclusive
+  o.count_bound = 300;
+  o.trace_dir.clear();
+  o.properties = {"no_error"};
+  const auto r2 = verify(o);
+  EXPECT_EQ(r2.code, xpmc::cli::kExitInconclusive) << r2.out;
+  EXPECT_TRUE(contains(r2.out, "reaches 301 at depth 602")) << r2.out;
+}
+
+TEST(Verify, BadPropertiesAreLocatedErrorsWithExitCode2) {
+  const auto dir = temp_dir("bad");
+  const auto model = write(dir, "race.lulu", kRace);
+  VerifyOptions o;
+  o.file = model;
+  o.properties = {"AG nosuch[x] > 0"};
+  auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
+  EXPECT_TRUE(contains(r.err, "<property 1>:1:4: error: the model has no agent 'nosuch'")) << r.err;
+  o.properties = {"AG p[nosuch] > 0"};
+  r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
+  EXPECT_TRUE(contains(r.err, "no object of the model matches 'nosuch'")) << r.err;
+  o.properties = {"AG (p[x] > "};
+  r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
+  EXPECT_TRUE(contains(r.err, "<property 1>:1:")) << r.err;
+  o.properties = {"no_error"};
+  o.max_memory = "lots";
+  r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
+  o.max_memory.clear();
+  o.property_files = {(dir / "missing.props").string()};
+  r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
+  EXPECT_FALSE(r.err.empty());
+}
+
+TEST(Verify, MemorySizes) {
+  EXPECT_EQ(xpmc::cli::parse_memory_size("512M"), std::size_t{512} << 20);
+  EXPECT_EQ(xpmc::cli::parse_memory_size("2G"), std::size_t{2} << 30);
+  EXPECT_EQ(xpmc::cli::parse_memory_size("64KiB"), std::size_t{64} << 10);
+  EXPECT_EQ(xpmc::cli::parse_memory_size("1000"), std::size_t{1000});
+  EXPECT_FALSE(xpmc::cli::parse_memory_size("12X"));
+  EXPECT_FALSE(xpmc::cli::parse_memory_size("-5M"));
+  EXPECT_FALSE(xpmc::cli::parse_memory_size("99999999999999999999G"));
+}
+
+}  // namespace

@@ -1,0 +1,8 @@
+# Unit tests of the explorer: the property language, state encoding and
+# store, exploration with its limits, CTL and latency checking.
+xpmc_test(explorer_test
+  SOURCES
+    check_test.cpp
+    explore_test.cpp
+    property_parser_test.cpp
+  LIBS xpmc::explorer)
