@@ -5,6 +5,9 @@
 #include <cstring>
 #include <stdexcept>
 
+// Packed states are read back as little-endian 64-bit words.
+static_assert(std::endian::native == std::endian::little, "the state codec assumes a little-endian machine");
+
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
@@ -47,12 +50,29 @@ StateCodec::StateCodec(std::span<const WordDomain> domains, std::uint32_t count_
 
 StateCodec::PackResult StateCodec::pack(std::span<const std::uint32_t> words, std::byte* out,
                                         std::uint32_t& word) const {
-  std::memset(out, 0, bytes_ + 8);
-  for (std::uint32_t w : zero_words_) {
-    if (words[w] != 0) {
-      word = w;
-      return PackResult::outside_domain;
+  // The words that must be 0, checked together first.
+  std::uint32_t any = 0;
+  for (std::uint32_t w : zero_words_) any |= words[w];
+  if (any != 0) {
+    for (std::uint32_t w : zero_words_) {
+      if (words[w] != 0) {
+        word = w;
+        return PackResult::outside_domain;
+      }
     }
+  }
+  // Bits gather in 64-bit words on the stack (one store each at the end,
+  // rather than a read-modify-write of `out` per field).
+  constexpr std::uint32_t kStackWords = 64;
+  std::uint64_t stack[kStackWords + 1];
+  std::vector<std::uint64_t> heap;
+  const std::uint32_t n64 = (bits_ + 63) / 64 + 1;
+  std::uint64_t* acc = stack;
+  if (n64 > kStackWords + 1) {
+    heap.assign(n64, 0);
+    acc = heap.data();
+  } else {
+    std::fill(stack, stack + n64, 0);
   }
   for (const Field& f : fields_) {
     std::uint32_t v = words[f.word];
@@ -67,13 +87,12 @@ StateCodec::PackResult StateCodec::pack(std::span<const std::uint32_t> words, st
         return PackResult::outside_domain;
       }
     }
-    if (f.width == 0) continue;
-    std::uint64_t chunk;
-    std::byte* at = out + (f.offset >> 3);
-    std::memcpy(&chunk, at, 8);
-    chunk |= std::uint64_t{v} << (f.offset & 7);
-    std::memcpy(at, &chunk, 8);
+    const std::uint32_t at = f.offset >> 6, shift = f.offset & 63;
+    acc[at] |= std::uint64_t{v} << shift;
+    if (shift + f.width > 64) acc[at + 1] |= std::uint64_t{v} >> (64 - shift);
   }
+  std::memcpy(out, acc, bytes_);
+  std::memset(out + bytes_, 0, 8);
   return PackResult::ok;
 }
 

@@ -306,13 +306,30 @@ void Stepper::formal_dfs(std::uint32_t colony, std::uint32_t agent, Configuratio
 namespace {
 
 std::uint64_t hash_words(const std::vector<std::uint32_t>& words, StepStatus status) {
-  std::uint64_t h = 0x9e3779b97f4a7c15ull ^ static_cast<std::uint64_t>(status);
-  for (std::uint32_t w : words) {
-    h ^= w;
-    h *= 0xff51afd7ed558ccdull;
-    h ^= h >> 32;
+  // Four independent lanes, so the multiplications overlap instead of
+  // waiting on each other; mixed together at the end.
+  constexpr std::uint64_t k = 0xff51afd7ed558ccdull;
+  std::uint64_t h[4] = {0x9e3779b97f4a7c15ull ^ static_cast<std::uint64_t>(status), 0xc2b2ae3d27d4eb4full,
+                        0x165667b19e3779f9ull, 0x27d4eb2f165667c5ull};
+  const std::size_t n = words.size();
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    for (std::size_t l = 0; l < 4; ++l) {
+      const std::uint64_t w = (std::uint64_t{words[i + 2 * l]} << 32) | words[i + 2 * l + 1];
+      h[l] = (h[l] ^ w) * k;
+      h[l] ^= h[l] >> 29;
+    }
   }
-  return h;
+  for (; i < n; ++i) {
+    h[0] = (h[0] ^ words[i]) * k;
+    h[0] ^= h[0] >> 29;
+  }
+  std::uint64_t out = h[0];
+  for (std::size_t l = 1; l < 4; ++l) {
+    out = (out ^ h[l]) * k;
+    out ^= out >> 32;
+  }
+  return out;
 }
 
 }  // namespace
