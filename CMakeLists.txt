@@ -23,6 +23,7 @@ include(XpmcDependencies)
 
 add_subdirectory(model)
 add_subdirectory(explorer)
+add_subdirectory(fsm_export)
 add_subdirectory(cli)
 
 if(XPMC_BUILD_TESTS)

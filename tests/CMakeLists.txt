@@ -20,6 +20,7 @@ endfunction()
 
 add_subdirectory(model)
 add_subdirectory(explorer)
+add_subdirectory(fsm_export)
 add_subdirectory(golden)
 add_subdirectory(fuzz)
 add_subdirectory(cli)

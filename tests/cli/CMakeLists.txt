@@ -18,3 +18,13 @@ add_test(NAME cli.verify_bad_property_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<T
          "-DARGS=verify|${example}|-p|AG nosuch[x]" -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 add_test(NAME cli.verify_limit_exits_3 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
          -DARGS=verify|${example}|--max-depth|1 -DEXPECT=3 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+# xpmc export promela (tests/fsm_export/ checks the Promela itself against SPIN)
+add_test(NAME cli.export_promela_example COMMAND xpmc export promela ${example})
+set_tests_properties(cli.export_promela_example PROPERTIES PASS_REGULAR_EXPRESSION "active proctype lulu\\(\\)")
+add_test(NAME cli.export_promela_invalid_model_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
+         -DARGS=export|promela|${PROJECT_SOURCE_DIR}/tests/fsm_export/bad/missing_rule.lulu -DEXPECT=2
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME cli.export_promela_missing_file_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
+         -DARGS=export|promela|/nonexistent/file.lulu -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME cli.export_without_format_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc> -DARGS=export
+         -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)

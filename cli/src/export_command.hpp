@@ -1,0 +1,42 @@
+// `xpmc export FORMAT FILE`: writes the model in another tool's language.
+// `export promela` gives a Promela model for SPIN with exactly the
+// reachable configurations of mode lulu (fsm_export/promela.hpp,
+// docs/promela.md); further formats are further sub-subcommands.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "model_input.hpp"
+
+namespace xpmc::cli {
+
+struct ExportPromelaOptions {
+  std::string file{};
+  std::string output{};  // -o; stdout when empty
+  bool strict = false;
+  bool no_assert = false;
+  bool end_label = false;
+  bool print_states = false;
+  ExpansionOptions expansion{};
+};
+
+struct ExportOptions {
+  std::string format{};  // the sub-subcommand given: "promela"
+  ExportPromelaOptions promela{};
+};
+
+/// Registers `export` and its sub-subcommands; `options` is filled when
+/// one of them is parsed.
+CLI::App* add_export_command(CLI::App& app, ExportOptions& options);
+
+/// Runs the export; returns the process exit code (0 written, 2 bad input
+/// or a model the format cannot express, with a diagnostic on `err`).
+int run_export(const ExportOptions& options, std::ostream& out, std::ostream& err);
+
+/// `xpmc export promela`.
+int run_export_promela(const ExportPromelaOptions& options, std::ostream& out, std::ostream& err);
+
+}  // namespace xpmc::cli

@@ -1,0 +1,11 @@
+# Unit tests of the Promela export, and the SPIN agreement test (needs spin
+# and cc on PATH; see spin_agreement_test.cpp).
+xpmc_test(fsm_export_test
+  SOURCES
+    promela_test.cpp
+    spin_agreement_test.cpp
+  LIBS xpmc::fsm_export xpmc::explorer)
+
+# `xpmc export promela` through the CLI library (the binary's exit codes
+# are checked in tests/cli/).
+xpmc_test(export_command_test SOURCES export_command_test.cpp LIBS xpmc_cli_commands)
