@@ -12,9 +12,19 @@ target_link_libraries(xpmc_step_bench PRIVATE xpmc::model benchmark::benchmark x
 target_include_directories(xpmc_step_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(xpmc_step_bench PRIVATE XPMC_CORPUS_DIR="${XPMC_CORPUS_DIR}")
 
+# The explorer: its state store against standard hash sets, and whole
+# searches of the swarm family (bench/compare_spin.py runs the same family
+# through xpmc and SPIN).
+add_executable(xpmc_explore_bench explore_bench.cpp)
+target_link_libraries(xpmc_explore_bench PRIVATE xpmc::explorer benchmark::benchmark Boost::headers xpmc_flags)
+target_include_directories(xpmc_explore_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 # Keep the benchmark from rotting: the test suite runs it briefly (a smoke
 # run that checks it works, not a timing).
 if(XPMC_BUILD_TESTS)
   add_test(NAME bench.smoke COMMAND xpmc_step_bench --benchmark_filter=disperse --benchmark_min_time=0.01)
   set_tests_properties(bench.smoke PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "enumerate/disperse/formal")
+  add_test(NAME bench.explore_smoke COMMAND xpmc_explore_bench "--benchmark_filter=explore/swarm/k:4"
+           --benchmark_min_time=0.01)
+  set_tests_properties(bench.explore_smoke PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "explore/swarm/k:4")
 endif()

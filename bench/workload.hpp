@@ -190,6 +190,47 @@ inline std::unique_ptr<Runnable> load_generated(const GeneratedShape& shape = {}
   return load_text("generated_16x40.lulu", generated_colony_text(shape));
 }
 
+/// The scalable family of bench/compare_spin.py: a P swarm of `k` copies of
+/// one small colony sharing `tokens` tokens in the global environment. Each
+/// colony has one agent that may take a token (q0 -> q1, by a checking rule
+/// that does without when none is left), holds it (q1 -> q3), gives it back
+/// (q3 -> q0), or takes a detour without it (q0 -> q2 -> q0 or q2 -> q4 ->
+/// q0). The colonies step one after the other, so they never conflict, and
+/// some agent can always act: no error, no halt, and the state space grows
+/// about six-fold per copy (5, 25, 148, 926, 5 785, 35 616, 215 905,
+/// 1 290 507 states for k = 1..8 with 2 tokens).
+inline std::string swarm_family_text(std::uint32_t k, std::uint32_t tokens = 2) {
+  std::ostringstream out;
+  out << "# the swarm family of bench/: " << k << " copies of one colony sharing " << tokens
+      << " tokens in global_env\npswarm = {\n    global_env = {";
+  for (std::uint32_t t = 0; t < tokens; ++t) out << (t ? ", " : "") << "t";
+  out << "};\n    C = {";
+  for (std::uint32_t i = 0; i < k; ++i) out << (i ? ", " : "") << "c" << i;
+  out << "};\n";
+  for (std::uint32_t i = 0; i < k; ++i) {
+    out << "    c" << i << " = {\n"
+        << "        A = {q0, q1, q2, q3, q4, t};\n"
+        << "        e = e;\n"
+        << "        f = f;\n"
+        << "        n = 2;\n"
+        << "        env = {};\n"
+        << "        B = {w};\n"
+        << "        w = ({q0, e};\n"
+        << "            < q0->q1, e<=>t / e->e >,\n"
+        << "            < q0->q2, e->e >,\n"
+        << "            < q1->q3, e->e >,\n"
+        << "            < q1->q3, t->t >,\n"
+        << "            < q2->q0, e->e >,\n"
+        << "            < q2->q4, e->e >,\n"
+        << "            < q4->q0, e->e >,\n"
+        << "            < q3->q0, t<=>e >,\n"
+        << "            < q3->q0, e->e >);\n"
+        << "    };\n";
+  }
+  out << "}\n";
+  return out.str();
+}
+
 /// The answers of the Kilobot input module to `d_all` (semantics.md section
 /// 7, step 2): before a step, a `d_all` that agent `msg_distance` holds
 /// becomes `S_all` or `B_all`, chosen at random. Inactive (does nothing)

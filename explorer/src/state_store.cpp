@@ -116,7 +116,9 @@ std::uint64_t StateStore::hash(const std::byte* packed, std::uint32_t bytes) noe
 }
 
 std::size_t StateStore::memory_bytes() const noexcept {
-  return arena_bytes_ + slots_.size() * sizeof(Slot);
+  // The arena's blocks are counted as far as states fill them: the rest of
+  // the newest block is reserved address space that no page backs yet.
+  return std::size_t{size_} * state_bytes_ + 8 * blocks_.size() + slots_.size() * sizeof(Slot);
 }
 
 void StateStore::grow() {
@@ -161,8 +163,8 @@ StateStore::Insert StateStore::insert(const std::byte* packed) {
   if (p.block == blocks_.size()) {
     // 8 bytes of slack: unpacking reads whole 64-bit words.
     const std::size_t bytes = std::size_t{state_bytes_} * (kFirstBlock << p.block) + 8;
-    blocks_.push_back(std::make_unique<std::byte[]>(bytes));
-    arena_bytes_ += bytes;
+    // not make_unique: it would zero the block, touching every page now
+    blocks_.push_back(std::unique_ptr<std::byte[]>(new std::byte[bytes]));
   }
   std::byte* at = blocks_[p.block].get() + p.offset * state_bytes_;
   std::memcpy(at, packed, state_bytes_);

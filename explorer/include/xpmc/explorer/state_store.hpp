@@ -80,7 +80,7 @@ class StateStore {
   }
   std::uint32_t size() const noexcept { return size_; }
   std::uint32_t state_bytes() const noexcept { return state_bytes_; }
-  /// Bytes held: arena blocks and table.
+  /// Bytes held: the states in the arena and the table.
   std::size_t memory_bytes() const noexcept;
   /// The largest number of states the store can index.
   static constexpr std::uint32_t max_states() noexcept { return kNone - 1; }
@@ -112,7 +112,6 @@ class StateStore {
   std::uint32_t state_bytes_;
   std::uint32_t size_ = 0;
   std::vector<std::unique_ptr<std::byte[]>> blocks_;
-  std::size_t arena_bytes_ = 0;
   std::vector<Slot> slots_;
 };
 
