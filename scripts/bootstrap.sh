@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One entry point for a fresh Debian machine (run as root):
-#   bash scripts/bootstrap.sh example   install, build, run xpmc on the bundled example
+#   bash scripts/bootstrap.sh example   install, build, check and verify the bundled example
 #   bash scripts/bootstrap.sh test      install, build with ASan+UBSan, run every test
 # Packages come from scripts/debian-packages.txt and are installed only when
 # missing. Builds go to build/release and build/test.
@@ -32,6 +32,7 @@ case "$mode" in
     cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF >/dev/null
     cmake --build build/release -j "$jobs"
     build/release/cli/xpmc check examples/light_follower.lulu
+    build/release/cli/xpmc verify examples/light_follower.lulu --props examples/light_follower.props
     ;;
   test)
     install_packages

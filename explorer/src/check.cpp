@@ -215,6 +215,17 @@ bool needs_graph(const BoundProperty& p) {
   }
 }
 
+// The state formula "not b": the named checks are invariants of it.
+Node never(Builtin b) {
+  Node atom;
+  atom.op = Op::name;
+  atom.builtin = b;
+  Node n;
+  n.op = Op::not_;
+  n.args.push_back(std::move(atom));
+  return n;
+}
+
 std::string plural(std::uint64_t n, std::string_view word) {
   return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s");
 }
@@ -829,6 +840,8 @@ std::vector<PropertyResult> PropertyChecker::check(const ExploreResult& result) 
   const std::uint64_t states = g.size();
   // Paths along the search tree are shortest with BFS only.
   const std::string_view shortest = result.order == SearchOrder::bfs ? "shortest " : "";
+  // alive for the whole check: the evaluator caches sets by node address
+  const Node not_halted = never(Builtin::halted), not_error = never(Builtin::error);
   std::vector<PropertyResult> out;
 
   for (const BoundProperty& bp : impl_->properties) {
@@ -865,27 +878,14 @@ std::vector<PropertyResult> PropertyChecker::check(const ExploreResult& result) 
     };
 
     switch (p.kind) {
-      case PropertyKind::deadlock_free: {
-        Node n;
-        n.op = Op::not_;
-        Node h;
-        h.op = Op::name;
-        h.builtin = Builtin::halted;
-        n.args.push_back(std::move(h));
-        state_invariant(ev.sets(n), "a halted state (no agent can act)", "no reachable state is halted");
+      case PropertyKind::deadlock_free:
+        state_invariant(ev.sets(not_halted), "a halted state (no agent can act)",
+                        "no reachable state is halted");
         break;
-      }
-      case PropertyKind::no_error: {
-        Node n;
-        n.op = Op::not_;
-        Node h;
-        h.op = Op::name;
-        h.builtin = Builtin::error;
-        n.args.push_back(std::move(h));
-        state_invariant(ev.sets(n), "an error state (a rule found its object missing)",
+      case PropertyKind::no_error:
+        state_invariant(ev.sets(not_error), "an error state (a rule found its object missing)",
                         "no reachable state is an error state");
         break;
-      }
       case PropertyKind::counts_fit: {
         const auto limit = static_cast<std::uint32_t>(std::min<std::uint64_t>(*p.limit, 0xffffffffu));
         if (auto f = find_count_above(result, system, limit)) {

@@ -404,21 +404,10 @@ TEST(Ctl, UnknownAtomsAreLocatedErrors) {
 }
 
 // ---------------------------------------------------------------------------
-// counts_fit and the count bound, on the growing colony of explore_test.
-
-constexpr const char* kGrowth = R"(pi = {
-    A = {x};
-    e = e;
-    f = f;
-    n = 1;
-    env = {};
-    B = {AG_1};
-        AG_1 = ({e}; < e->x >, < x<->e >);
-}
-)";
+// counts_fit and the count bound, on the growing colony (explorer_testing.hpp).
 
 TEST(CountsFit, BoundExceededIsAViolationAboveTheLimitAndInconclusiveBelow) {
-  auto r = xpmc::workload::load_text("growth.lulu", kGrowth);
+  auto r = xpmc::workload::load_text("growth.lulu", xt::kGrowth);
   ex::ColonySystem system(*r->compiled, xpmc::model::Mode::lulu);
   auto props = xt::parse_props("counts_fit(255); counts_fit(3); counts_fit(2000); no_error; invariant env[x] <= 3; "
                                "reachable env[x] == 3; reachable env[x] == 5000");

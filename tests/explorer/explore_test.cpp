@@ -136,22 +136,6 @@ constexpr const char* kToggles = R"(pi = {
 }
 )";
 
-// An environment that grows: AG_1 turns e into x, then swaps x out for an
-// e. Every two steps one more x sits in env: (e,0) (x,0) (e,1) (x,1) ...
-// With count bound K the search stores (e,k) and (x,k) for k = 0..K:
-// 2(K+1) states, and the successor of (x,K) has K+1 copies of x: bound
-// exceeded at depth 2(K+1) - 1 + 1 = 2K+2.
-constexpr const char* kGrowth = R"(pi = {
-    A = {x};
-    e = e;
-    f = f;
-    n = 1;
-    env = {};
-    B = {AG_1};
-        AG_1 = ({e}; < e->x >, < x<->e >);
-}
-)";
-
 // Two agents that both take the only x: on the snapshot both programs
 // apply, AG_1 takes it first, and AG_2 finds it gone: error. The error
 // successor is the initial configuration marked error: 2 states, 1
@@ -192,7 +176,7 @@ TEST(Explore, HandAnalysedToggles) {
 }
 
 TEST(Explore, HandAnalysedGrowthStopsAtTheCountBound) {
-  auto r = xpmc::workload::load_text("growth.lulu", kGrowth);
+  auto r = xpmc::workload::load_text("growth.lulu", xt::kGrowth);
   ex::ColonySystem system(*r->compiled, Mode::lulu);
   for (std::uint32_t k : {1u, 3u, 255u, 1000u}) {
     ex::ExploreOptions o;
@@ -225,7 +209,7 @@ TEST(Explore, HandAnalysedConflictIsAnErrorState) {
 }
 
 TEST(Explore, LimitsEndTheSearchAndSaySo) {
-  auto r = xpmc::workload::load_text("growth.lulu", kGrowth);
+  auto r = xpmc::workload::load_text("growth.lulu", xt::kGrowth);
   ex::ColonySystem system(*r->compiled, Mode::lulu);
   {
     ex::ExploreOptions o;
@@ -271,7 +255,7 @@ TEST(Explore, LimitsEndTheSearchAndSaySo) {
 }
 
 TEST(Explore, ProgressIsReported) {
-  auto r = xpmc::workload::load_text("growth.lulu", kGrowth);
+  auto r = xpmc::workload::load_text("growth.lulu", xt::kGrowth);
   ex::ColonySystem system(*r->compiled, Mode::lulu);
   ex::ExploreOptions o;
   o.count_bound = 20000;
@@ -354,7 +338,7 @@ TEST(Explore, DomainAnalysisBoundsClosedEnvironments) {
   auto r = xpmc::workload::load_text("conflict.lulu", kConflict);
   ex::ColonySystem system(*r->compiled, Mode::lulu);
   EXPECT_FALSE(system.env_unbounded()[0]);
-  auto g = xpmc::workload::load_text("growth.lulu", kGrowth);
+  auto g = xpmc::workload::load_text("growth.lulu", xt::kGrowth);
   ex::ColonySystem growth(*g->compiled, Mode::lulu);
   EXPECT_TRUE(growth.env_unbounded()[0]);
   const auto result = ex::explore(system, {});

@@ -86,6 +86,22 @@ class GraphSystem final : public explorer::TransitionSystem {
   std::vector<std::vector<std::uint32_t>> current_;
 };
 
+/// A colony whose environment grows: AG_1 turns e into x, then swaps x out
+/// for an e. Every two steps one more x sits in env: (e,0) (x,0) (e,1)
+/// (x,1) ... With count bound K the search stores (e,k) and (x,k) for
+/// k = 0..K: 2(K+1) states, and the successor of (x,K) has K+1 copies of
+/// x: bound exceeded at depth 2K+2.
+inline constexpr const char* kGrowth = R"(pi = {
+    A = {x};
+    e = e;
+    f = f;
+    n = 1;
+    env = {};
+    B = {AG_1};
+        AG_1 = ({e}; < e->x >, < x<->e >);
+}
+)";
+
 /// Parses properties given as text; fails the test on any diagnostic.
 struct ParsedProperties {
   std::unique_ptr<model::SourceFile> file;
