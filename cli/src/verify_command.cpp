@@ -308,8 +308,15 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   const ex::ExploredGraph& graph = *result.graph;
   const ex::Statistics& st = result.statistics;
   std::vector<std::pair<const PropertySource*, ex::PropertyResult>> results;
-  for (const auto& s : sources) {
-    for (auto& r : s.checker->check(result)) results.emplace_back(&s, std::move(r));
+  try {
+    for (const auto& s : sources) {
+      for (auto& r : s.checker->check(result)) results.emplace_back(&s, std::move(r));
+    }
+  } catch (const std::bad_alloc&) {
+    err << fmt::format("xpmc: error: out of memory while checking the properties on {} states; try "
+                       "--max-states or --max-memory\n",
+                       st.states);
+    return kExitInconclusive;
   }
 
   // Findings that are not properties: counts past the bound, and counts

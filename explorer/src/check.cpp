@@ -877,6 +877,12 @@ std::vector<PropertyResult> PropertyChecker::check(const ExploreResult& result) 
       }
     };
 
+    if (needs_graph(bp) && !g.has_edges()) {
+      r.verdict = Verdict::inconclusive;
+      r.message = "the transition relation was not kept (no memory for it), and this property needs it";
+      out.push_back(std::move(r));
+      continue;
+    }
     switch (p.kind) {
       case PropertyKind::deadlock_free:
         state_invariant(ev.sets(not_halted), "a halted state (no agent can act)",

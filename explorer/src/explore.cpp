@@ -1,6 +1,7 @@
 #include "xpmc/explorer/explore.hpp"
 
 #include <algorithm>
+#include <new>
 #include <stdexcept>
 
 namespace xpmc::explorer {
@@ -137,6 +138,17 @@ bool Explorer::add(std::span<const std::uint32_t> words, std::uint32_t parent, s
     limit_ = Limit::states;
     return false;
   }
+  // Room first, so that once the store holds a state nothing can fail to
+  // record it (out of memory ends the search with a consistent graph).
+  auto room = [](auto& v) {
+    if (v.size() == v.capacity()) v.reserve(std::max<std::size_t>(64, v.capacity() * 2));
+  };
+  room(g.kinds_);
+  room(g.parents_);
+  if (options_.order == SearchOrder::dfs) {
+    room(g.depths_);
+    room(dfs_stack_);
+  }
   const auto ins = g.store_.insert(packed_.data());
   index = ins.index;
   if (ins.inserted) {
@@ -198,6 +210,9 @@ ExploreResult Explorer::run() {
   std::uint32_t level_end = g.size();
   std::uint32_t depth = 0;
   bool stopped = limit_ != Limit::none;
+  // Running out of memory ends the search like --max-memory: what was
+  // found is kept and reported, the rest is inconclusive.
+  try {
   while (!stopped) {
     std::uint32_t s;
     if (bfs) {
@@ -255,19 +270,31 @@ ExploreResult Explorer::run() {
     if (options_.keep_edges && bfs) g.offsets_.push_back(g.targets_.size());
   }
 
+  } catch (const std::bad_alloc&) {
+    limit_ = Limit::memory;
+  }
+
   // Every state from `next` on was never expanded (BFS), and the DFS stack
   // holds those that were not; their kinds stay `frontier`.
   if (options_.keep_edges) {
-    if (bfs) {
-      g.offsets_.resize(std::size_t{g.size()} + 1, g.targets_.size());
-    } else {
-      g.offsets_.assign(std::size_t{g.size()} + 1, 0);
-      for (const auto& e : dfs_edges_) ++g.offsets_[e.first + 1];
-      for (std::uint32_t i = 0; i < g.size(); ++i) g.offsets_[i + 1] += g.offsets_[i];
-      g.targets_.resize(dfs_edges_.size());
-      std::vector<std::uint64_t> at(g.offsets_.begin(), g.offsets_.end() - 1);
-      for (const auto& e : dfs_edges_) g.targets_[at[e.first]++] = e.second;
-      std::vector<std::pair<std::uint32_t, std::uint32_t>>().swap(dfs_edges_);
+    try {
+      if (bfs) {
+        g.offsets_.resize(std::size_t{g.size()} + 1, g.targets_.size());
+      } else {
+        g.offsets_.assign(std::size_t{g.size()} + 1, 0);
+        for (const auto& e : dfs_edges_) ++g.offsets_[e.first + 1];
+        for (std::uint32_t i = 0; i < g.size(); ++i) g.offsets_[i + 1] += g.offsets_[i];
+        g.targets_.resize(dfs_edges_.size());
+        std::vector<std::uint64_t> at(g.offsets_.begin(), g.offsets_.end() - 1);
+        for (const auto& e : dfs_edges_) g.targets_[at[e.first]++] = e.second;
+        std::vector<std::pair<std::uint32_t, std::uint32_t>>().swap(dfs_edges_);
+      }
+    } catch (const std::bad_alloc&) {
+      // no room for the transition relation: the properties that need it
+      // are inconclusive
+      std::vector<std::uint64_t>().swap(g.offsets_);
+      std::vector<std::uint32_t>().swap(g.targets_);
+      limit_ = Limit::memory;
     }
   }
   if (options_.progress) report_progress(depth);

@@ -347,3 +347,52 @@ TEST(Explore, DomainAnalysisBoundsClosedEnvironments) {
 }
 
 }  // namespace
+
+namespace {
+
+// A system that runs out of memory after `budget` expansions, as an
+// allocation deep inside a step would.
+class StarvedSystem final : public ex::TransitionSystem {
+ public:
+  StarvedSystem(ex::TransitionSystem& inner, int budget) : inner_(inner), budget_(budget) {}
+  std::uint32_t word_count() const override { return inner_.word_count(); }
+  std::vector<ex::WordDomain> domains() const override { return inner_.domains(); }
+  std::vector<std::vector<std::uint32_t>> initial_states() const override { return inner_.initial_states(); }
+  xpmc::model::StepStatus expand(std::span<const std::uint32_t> state) override {
+    if (budget_-- <= 0) throw std::bad_alloc();
+    return inner_.expand(state);
+  }
+  bool error_state(std::span<const std::uint32_t> state) const override { return inner_.error_state(state); }
+  std::size_t successor_count() const override { return inner_.successor_count(); }
+  std::span<const std::uint32_t> successor(std::size_t i) const override { return inner_.successor(i); }
+  std::string state_text(std::span<const std::uint32_t> state) const override { return inner_.state_text(state); }
+  std::string word_text(std::uint32_t word) const override { return inner_.word_text(word); }
+  std::unique_ptr<ex::Term> resolve(const ex::Expr& atom, xpmc::model::Diagnostics& d) const override {
+    return inner_.resolve(atom, d);
+  }
+
+ private:
+  ex::TransitionSystem& inner_;
+  int budget_;
+};
+
+TEST(Explore, RunningOutOfMemoryEndsTheSearchLikeTheMemoryLimit) {
+  auto r = xpmc::workload::load_text("growth.lulu", xt::kGrowth);
+  ex::ColonySystem colony(*r->compiled, Mode::lulu);
+  for (auto order : {ex::SearchOrder::bfs, ex::SearchOrder::dfs}) {
+    StarvedSystem system(colony, 50);
+    auto props = xt::parse_props("invariant env[x] >= 0; reachable env[x] == 3; AG EF env[x] == 0");
+    ex::ExploreOptions o;
+    o.order = order;
+    o.count_bound = 1000;
+    auto c = xt::check(system, props, o);
+    EXPECT_EQ(c.result.limit, ex::Limit::memory);
+    EXPECT_EQ(c.result.statistics.states, 51u);  // 50 expanded, the last one found but not
+    ASSERT_EQ(c.verdicts.size(), 3u);
+    EXPECT_EQ(c.verdicts[0].verdict, ex::Verdict::inconclusive);
+    EXPECT_EQ(c.verdicts[1].verdict, ex::Verdict::holds);  // found before memory ran out
+    EXPECT_EQ(c.verdicts[2].verdict, ex::Verdict::inconclusive);
+  }
+}
+
+}  // namespace
