@@ -485,8 +485,15 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     out << fmt::format("{:<13} {}\n    {}\n", verdict, label, r.message);
     for (const auto& e : r.evidence) {
       const Trace t = rebuild(e, graph, stepper);
-      out << fmt::format("    {}:\n", e.what);
-      print_trace(t, m, out);
+      // A counterexample is printed step by step; a witness of what holds
+      // in one line (its steps go to --trace-dir and --json).
+      if (r.verdict == ex::Verdict::violated) {
+        out << fmt::format("    {}:\n", e.what);
+        print_trace(t, m, out);
+      } else {
+        out << fmt::format("    witness: {} ({})\n", e.what,
+                           t.steps.size() == 1 ? std::string("1 step") : fmt::format("{} steps", t.steps.size()));
+      }
       const auto path =
           write_trace(trace_json(t, *runnable, options.file, *mode, e.what), p.name.empty() ? p.text : p.name);
       if (!path.empty()) out << fmt::format("    trace written to {}\n", path);

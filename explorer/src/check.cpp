@@ -1022,8 +1022,8 @@ std::vector<PropertyResult> PropertyChecker::check(const ExploreResult& result) 
           fig.unbounded = lasso_from != StateStore::kNone;
           auto longest_evidence = [&]() {
             Evidence e;
-            e.what = fmt::format("a shortest path to the P-state with the longest latency, then its longest path to "
-                                 "the next Q-state ({})",
+            e.what = fmt::format("a shortest path to a P-state with the longest latency ({}), then that path to "
+                                 "the next Q-state",
                                  plural(*fig.max, "step"));
             e.states = g.path_to(arg_max);
             for (std::uint32_t at = arg_max; not_q[at];) {
@@ -1039,8 +1039,8 @@ std::vector<PropertyResult> PropertyChecker::check(const ExploreResult& result) 
           };
           auto shortest_evidence = [&]() {
             Evidence e;
-            e.what = fmt::format("a shortest path to the P-state with the shortest latency, then its shortest path "
-                                 "to a Q-state ({})",
+            e.what = fmt::format("a shortest path to a P-state with the shortest latency ({}), then that path to "
+                                 "a Q-state",
                                  plural(*fig.min, "step"));
             e.states = g.path_to(arg_min);
             for (std::uint32_t at = arg_min; dist[at] != 0;) {
