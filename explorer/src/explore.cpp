@@ -132,6 +132,15 @@ bool Explorer::add(std::span<const std::uint32_t> words, std::uint32_t parent, s
     limit_ = Limit::states;
     return false;
   }
+  // A table growth that would pass --max-memory ends the search before it
+  // allocates (the limit is otherwise checked every 1 024 expansions).
+  if (options_.max_memory != 0 && g.store_.growth_bytes() != 0 &&
+      memory() + g.store_.growth_bytes() > options_.max_memory) {
+    index = g.store_.find(packed_.data());
+    if (index != StateStore::kNone) return true;
+    limit_ = Limit::memory;
+    return false;
+  }
   if (g.size() >= StateStore::max_states()) {
     index = g.store_.find(packed_.data());
     if (index != StateStore::kNone) return true;

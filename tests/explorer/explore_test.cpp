@@ -236,6 +236,9 @@ TEST(Explore, LimitsEndTheSearchAndSaySo) {
     const auto result = ex::explore(system, o);
     EXPECT_EQ(result.limit, ex::Limit::memory);
     EXPECT_LT(result.statistics.states, 1000000u);
+    // the table's growth is refused before it allocates; the per-state
+    // arrays may pass the limit by their last doubling between checks
+    EXPECT_LE(result.statistics.peak_memory_bytes, (1u << 20) * 5 / 4) << result.statistics.peak_memory_bytes;
   }
   {
     ex::ExploreOptions o;

@@ -82,6 +82,11 @@ class StateStore {
   std::uint32_t state_bytes() const noexcept { return state_bytes_; }
   /// Bytes held: the states in the arena and the table.
   std::size_t memory_bytes() const noexcept;
+  /// The bytes the table would take after the growth that the next new
+  /// state triggers, or 0 when it would not grow.
+  std::size_t growth_bytes() const noexcept {
+    return std::size_t{size_} + 1 > slots_.size() / 4 * 3 ? slots_.size() * 2 * sizeof(Slot) : 0;
+  }
   /// The largest number of states the store can index.
   static constexpr std::uint32_t max_states() noexcept { return kNone - 1; }
 
