@@ -22,6 +22,7 @@ include(XpmcOptions)
 include(XpmcDependencies)
 
 add_subdirectory(model)
+add_subdirectory(kilobot_abstraction)
 add_subdirectory(explorer)
 add_subdirectory(fsm_export)
 add_subdirectory(cli)

@@ -19,6 +19,7 @@ function(xpmc_test name)
 endfunction()
 
 add_subdirectory(model)
+add_subdirectory(kilobot_abstraction)
 add_subdirectory(explorer)
 add_subdirectory(fsm_export)
 add_subdirectory(golden)

@@ -1,0 +1,311 @@
+#include "xpmc/kilobot_abstraction/profile.hpp"
+
+#include <algorithm>
+#include <array>
+#include <utility>
+
+#include <fmt/format.h>
+
+// toml++ header-only, in this one file: nothing to link or export.
+#define TOML_HEADER_ONLY 1
+#define TOML_EXCEPTIONS 0
+#include <toml++/toml.h>
+
+namespace xpmc::kilobot {
+
+namespace {
+
+template <typename E, std::size_t N>
+using Names = std::array<std::pair<E, std::string_view>, N>;
+
+constexpr Names<Motion, 4> kMotions{{{Motion::stop, "stop"},
+                                     {Motion::straight, "straight"},
+                                     {Motion::left, "left"},
+                                     {Motion::right, "right"}}};
+constexpr Names<Colour, 5> kColours{{{Colour::off, "off"},
+                                     {Colour::red, "red"},
+                                     {Colour::green, "green"},
+                                     {Colour::blue, "blue"},
+                                     {Colour::white, "white"}}};
+constexpr Names<Delivery, 2> kDeliveries{{{Delivery::every_reception, "every-reception"},
+                                          {Delivery::changed_only, "changed-only"}}};
+
+template <typename E, std::size_t N>
+std::string_view name_of(const Names<E, N>& names, E value) noexcept {
+  for (const auto& [v, n] : names) {
+    if (v == value) return n;
+  }
+  return "?";
+}
+
+template <typename E, std::size_t N>
+std::optional<E> value_of(const Names<E, N>& names, std::string_view text) noexcept {
+  for (const auto& [v, n] : names) {
+    if (n == text) return v;
+  }
+  return std::nullopt;
+}
+
+template <typename E, std::size_t N>
+std::string all_names(const Names<E, N>& names) {
+  std::string out;
+  for (const auto& [v, n] : names) out += fmt::format("{}{}", out.empty() ? "" : ", ", n);
+  return out;
+}
+
+}  // namespace
+
+std::string_view to_string(Motion m) noexcept { return name_of(kMotions, m); }
+std::string_view to_string(Colour c) noexcept { return name_of(kColours, c); }
+std::string_view to_string(Delivery d) noexcept { return name_of(kDeliveries, d); }
+std::optional<Motion> parse_motion(std::string_view text) noexcept { return value_of(kMotions, text); }
+std::optional<Colour> parse_colour(std::string_view text) noexcept { return value_of(kColours, text); }
+std::optional<Delivery> parse_delivery(std::string_view text) noexcept { return value_of(kDeliveries, text); }
+
+std::vector<model::ExternalInput> Profile::external_inputs() const {
+  std::vector<model::ExternalInput> out;
+  for (const auto& in : inputs) out.push_back({in.agent, in.request, in.responses});
+  return out;
+}
+
+const InputAnswer* Profile::input_for(std::string_view agent, std::string_view request) const {
+  for (const auto& in : inputs) {
+    if (in.agent == agent && in.request == request) return &in;
+  }
+  return nullptr;
+}
+
+std::optional<Motion> Profile::motion_of(std::string_view object) const {
+  for (const auto& o : motion_objects) {
+    if (o.object == object) return o.meaning;
+  }
+  return std::nullopt;
+}
+
+std::optional<Colour> Profile::colour_of(std::string_view object) const {
+  for (const auto& o : led_objects) {
+    if (o.object == object) return o.meaning;
+  }
+  return std::nullopt;
+}
+
+const Profile& builtin_profile() {
+  static const Profile profile = [] {
+    Profile p;
+    p.name = "kilobot";
+    // The same input module the validator assumes (model/validate.hpp).
+    for (const auto& in : model::kilobot_input_layer()) p.inputs.push_back({in.agent, in.request, in.responses});
+    p.motion_agent = "motion";
+    p.motion_objects = {{"m_0", Motion::stop}, {"m_S", Motion::straight}, {"m_L", Motion::left}, {"m_R", Motion::right}};
+    p.led_agent = "led_rgb";
+    p.led_objects = {{"c_0", Colour::off},
+                     {"c_R", Colour::red},
+                     {"c_G", Colour::green},
+                     {"c_B", Colour::blue},
+                     {"c_W", Colour::white}};
+    return p;
+  }();
+  return profile;
+}
+
+namespace {
+
+// Reading a profile file: every value is checked for its type, and every
+// problem reported at the value's position in the file.
+class ProfileReader {
+ public:
+  ProfileReader(const model::SourceFile& file, model::Diagnostics& d) : file_(file), d_(d) {}
+
+  std::optional<Profile> read() {
+    auto parsed = toml::parse(std::string_view(file_.text()), file_.name());
+    if (!parsed) {
+      const auto& e = parsed.error();
+      d_.error("profile-syntax", at(e.source().begin), std::string(e.description()));
+      return std::nullopt;
+    }
+    const toml::table& t = parsed.table();
+    Profile p;
+    const std::string extends = string_or(t, "extends", "kilobot");
+    if (extends == "kilobot") {
+      p = builtin_profile();
+    } else if (extends != "none") {
+      error(t.get("extends"), fmt::format("'extends' is \"kilobot\" or \"none\", not \"{}\"", extends));
+    }
+    p.name = file_.name();
+    for (const auto& [key, value] : t) {
+      const std::string_view k = key.str();
+      if (k == "extends") continue;
+      if (k == "delivery") {
+        if (auto s = string_value(value, k)) {
+          if (auto dv = parse_delivery(*s)) {
+            p.delivery = *dv;
+          } else {
+            error(&value, fmt::format("'delivery' is one of {}, not \"{}\"", all_names(kDeliveries), *s));
+          }
+        }
+      } else if (k == "end") {
+        if (auto s = string_value(value, k)) p.end_object = *s;
+      } else if (k == "message_id_limit") {
+        if (auto n = integer_value(value, k, 1, 256)) p.message_id_limit = static_cast<std::uint32_t>(*n);
+      } else if (k == "count_limit") {
+        if (auto n = integer_value(value, k, 1, 0x7fffffff)) p.count_limit = static_cast<std::uint32_t>(*n);
+      } else if (k == "input") {
+        read_inputs(value, p);
+      } else if (k == "motion") {
+        read_output(value, "motion", p.motion_agent, p.motion_objects, kMotions);
+      } else if (k == "led") {
+        read_output(value, "led", p.led_agent, p.led_objects, kColours);
+      } else {
+        error(&value, fmt::format("unknown key '{}' (a profile has extends, delivery, end, message_id_limit, "
+                                  "count_limit, [[input]], [motion] and [led])",
+                                  k));
+      }
+    }
+    if (d_.has_errors()) return std::nullopt;
+    return p;
+  }
+
+ private:
+  model::SourceRange at(const toml::source_position& pos) const {
+    // toml++ counts lines and columns from 1, columns in code points; our
+    // columns count bytes, so locate the line and walk it.
+    model::SourceRange r;
+    const std::uint32_t line = std::max<std::uint32_t>(pos.line, 1);
+    if (line > file_.line_count()) return {file_.location(static_cast<std::uint32_t>(file_.text().size())), 0};
+    const std::string_view text = file_.line_text(line);
+    std::uint32_t byte = 0;
+    for (std::uint32_t col = 1; col < pos.column && byte < text.size(); ++col) {
+      ++byte;
+      while (byte < text.size() && (static_cast<unsigned char>(text[byte]) & 0xc0) == 0x80) ++byte;
+    }
+    const std::uint32_t offset = static_cast<std::uint32_t>(text.data() - file_.text().data()) + byte;
+    r.begin = file_.location(offset);
+    r.length = byte < text.size() ? 1 : 0;
+    return r;
+  }
+  void error(const toml::node* node, std::string message) {
+    d_.error("profile-value", node ? at(node->source().begin) : model::SourceRange{}, std::move(message));
+  }
+  std::string string_or(const toml::table& t, std::string_view key, std::string fallback) {
+    const toml::node* n = t.get(key);
+    if (!n) return fallback;
+    if (auto s = n->value<std::string>()) return *s;
+    error(n, fmt::format("'{}' must be a string", key));
+    return fallback;
+  }
+  std::optional<std::string> string_value(const toml::node& n, std::string_view what) {
+    if (auto s = n.value<std::string>()) {
+      if (!s->empty()) return s;
+    }
+    error(&n, fmt::format("'{}' must be a non-empty string", what));
+    return std::nullopt;
+  }
+  std::optional<std::int64_t> integer_value(const toml::node& n, std::string_view what, std::int64_t lo,
+                                            std::int64_t hi) {
+    if (auto v = n.value_exact<std::int64_t>()) {
+      if (*v >= lo && *v <= hi) return v;
+    }
+    error(&n, fmt::format("'{}' must be an integer from {} to {}", what, lo, hi));
+    return std::nullopt;
+  }
+  std::vector<std::string> strings(const toml::node& n, std::string_view what) {
+    std::vector<std::string> out;
+    const toml::array* a = n.as_array();
+    if (!a || a->empty()) {
+      error(&n, fmt::format("'{}' must be a non-empty array of strings", what));
+      return out;
+    }
+    for (const auto& item : *a) {
+      if (auto s = string_value(item, what)) out.push_back(*s);
+    }
+    return out;
+  }
+
+  // [[input]] tables: agent, request, responses. One for an (agent, request)
+  // pair the profile already has replaces its responses.
+  void read_inputs(const toml::node& value, Profile& p) {
+    const toml::array* list = value.as_array();
+    if (!list || !list->is_array_of_tables()) {
+      error(&value, "'input' must be an array of tables: write each as [[input]]");
+      return;
+    }
+    for (const auto& item : *list) {
+      const toml::table& t = *item.as_table();
+      InputAnswer in;
+      bool ok = true;
+      for (const char* key : {"agent", "request", "responses"}) {
+        if (!t.get(key)) {
+          error(&item, fmt::format("this [[input]] has no '{}'", key));
+          ok = false;
+        }
+      }
+      for (const auto& [key, v] : t) {
+        if (key.str() != "agent" && key.str() != "request" && key.str() != "responses") {
+          error(&v, fmt::format("unknown key '{}' in [[input]] (agent, request, responses)", key.str()));
+          ok = false;
+        }
+      }
+      if (!ok) continue;
+      auto agent = string_value(*t.get("agent"), "agent");
+      auto request = string_value(*t.get("request"), "request");
+      in.responses = strings(*t.get("responses"), "responses");
+      if (!agent || !request || in.responses.empty()) continue;
+      in.agent = *agent;
+      in.request = *request;
+      auto it = std::find_if(p.inputs.begin(), p.inputs.end(),
+                             [&](const InputAnswer& x) { return x.agent == in.agent && x.request == in.request; });
+      if (it != p.inputs.end()) {
+        *it = std::move(in);
+      } else {
+        p.inputs.push_back(std::move(in));
+      }
+    }
+  }
+
+  // [motion] / [led]: agent, and objects = { OBJECT = "meaning", ... }, which
+  // replace the profile's objects for that output when given.
+  template <typename E, std::size_t N>
+  void read_output(const toml::node& value, std::string_view what, std::string& agent,
+                   std::vector<OutputObject<E>>& objects, const Names<E, N>& names) {
+    const toml::table* t = value.as_table();
+    if (!t) {
+      error(&value, fmt::format("'{}' must be a table: write it as [{}]", what, what));
+      return;
+    }
+    for (const auto& [key, v] : *t) {
+      if (key.str() == "agent") {
+        if (auto s = string_value(v, "agent")) agent = *s;
+      } else if (key.str() == "objects") {
+        const toml::table* o = v.as_table();
+        if (!o || o->empty()) {
+          error(&v, "'objects' must be a table of OBJECT = \"meaning\"");
+          continue;
+        }
+        std::vector<OutputObject<E>> read;
+        for (const auto& [object, meaning] : *o) {
+          auto s = meaning.template value<std::string>();
+          auto m = s ? value_of(names, *s) : std::nullopt;
+          if (!m) {
+            error(&meaning, fmt::format("the meaning of '{}' is one of {}", object.str(), all_names(names)));
+            continue;
+          }
+          read.push_back(OutputObject<E>{std::string(object.str()), *m});
+        }
+        objects = std::move(read);
+      } else {
+        error(&v, fmt::format("unknown key '{}' in [{}] (agent, objects)", key.str(), what));
+      }
+    }
+  }
+
+  const model::SourceFile& file_;
+  model::Diagnostics& d_;
+};
+
+}  // namespace
+
+std::optional<Profile> parse_profile(const model::SourceFile& file, model::Diagnostics& diagnostics) {
+  return ProfileReader(file, diagnostics).read();
+}
+
+}  // namespace xpmc::kilobot

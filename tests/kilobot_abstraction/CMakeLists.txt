@@ -1,0 +1,5 @@
+# Unit tests of the Kilobot abstraction: the control-alphabet profile.
+xpmc_test(kilobot_abstraction_test
+  SOURCES
+    profile_test.cpp
+  LIBS xpmc::kilobot_abstraction)
