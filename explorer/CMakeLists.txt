@@ -6,7 +6,8 @@ xpmc_module(explorer
     src/property.cpp
     src/property_printer.cpp
     src/property_syntax.cpp
+    src/robot_system.cpp
     src/state_store.cpp
-  PUBLIC_DEPS xpmc::model)
+  PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction)
 # xxHash is used header-only (XXH_INLINE_ALL), so nothing is linked.
 target_include_directories(xpmc_explorer PRIVATE ${XXHASH_INCLUDE_DIRS})

@@ -142,6 +142,13 @@ class Binder {
       case Op::le:
       case Op::gt:
       case Op::ge: {
+        // `led == red`: a name beside an enumerated observable is one of
+        // its symbols
+        if (auto sides = symbol_sides(e)) {
+          n.args.push_back(std::move(sides->first));
+          n.args.push_back(std::move(sides->second));
+          return n;
+        }
         auto a = integer(e.args.at(0));
         auto b = integer(e.args.at(1));
         if (!a || !b) return std::nullopt;
@@ -161,6 +168,35 @@ class Binder {
       n.args.push_back(std::move(*a));
     }
     return n;
+  }
+
+  // When one side of a comparison resolves to an observable that knows the
+  // other side, a plain name, as one of its symbols: both sides bound.
+  std::optional<std::pair<Node, Node>> symbol_sides(const Expr& e) {
+    for (int side = 0; side < 2; ++side) {
+      const Expr& term = e.args.at(static_cast<std::size_t>(side));
+      const Expr& sym = e.args.at(static_cast<std::size_t>(1 - side));
+      if (sym.op != Op::name || builtin_named(sym.text) || (term.op != Op::name && term.op != Op::count)) continue;
+      if (term.op == Op::name && builtin_named(term.text)) continue;
+      model::Diagnostics quiet;
+      auto resolved = system_.resolve(term, quiet);
+      if (!resolved) continue;
+      const auto value = resolved->symbol(sym.text);
+      if (!value) continue;
+      Node t;
+      t.op = term.op;
+      t.expr = &term;
+      t.integer = true;
+      t.term = std::move(resolved);
+      Node c;
+      c.op = Op::integer;
+      c.expr = &sym;
+      c.integer = true;
+      c.value = *value;
+      if (side == 0) return std::make_pair(std::move(t), std::move(c));
+      return std::make_pair(std::move(c), std::move(t));
+    }
+    return std::nullopt;
   }
 
   // `status == halted` and friends: the status of a state is running,

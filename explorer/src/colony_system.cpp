@@ -72,8 +72,8 @@ std::string colony_names(const CompiledModel& m, const std::vector<std::uint32_t
 
 }  // namespace
 
-ColonySystem::ColonySystem(const model::CompiledModel& model, model::Mode mode)
-    : model_(model), stepper_(model, mode) {
+ColonySystem::ColonySystem(const model::CompiledModel& model, model::Mode mode, Injections injections)
+    : model_(model), stepper_(model, mode), injections_(std::move(injections)) {
   scratch_.words.resize(model.word_count());
   analyse();
 }
@@ -101,6 +101,12 @@ void ColonySystem::analyse() {
       env_objects_[env][o] = true;
       env_total_[env] += count;
     }
+  }
+  for (const auto& [a, o] : injections_.agent_objects) agent_objects_[a][o] = true;
+  for (const auto& [env, o] : injections_.env_objects) {
+    if (o == m.elementary_of(env)) continue;
+    env_objects_[env][o] = true;
+    env_unbounded_[env] = true;  // arrivals have no bound the model shows
   }
   auto fire = [&](std::uint32_t a, const model::CompiledSimpleRule& rule) {
     bool changed = false;

@@ -5,4 +5,5 @@ xpmc_test(explorer_test
     check_test.cpp
     explore_test.cpp
     property_parser_test.cpp
+    robot_system_test.cpp
   LIBS xpmc::explorer)

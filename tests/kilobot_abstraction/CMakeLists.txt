@@ -2,4 +2,5 @@
 xpmc_test(kilobot_abstraction_test
   SOURCES
     profile_test.cpp
+    robot_test.cpp
   LIBS xpmc::kilobot_abstraction)

@@ -11,10 +11,19 @@
 
 namespace xpmc::explorer {
 
+/// Objects that something outside the colony may put in: into an agent (a
+/// robot's input module answering a request) or into an environment (a
+/// message arriving), the latter any number of times.
+struct Injections {
+  std::vector<std::pair<std::uint32_t, model::ObjectId>> agent_objects;  // (agent, object)
+  std::vector<std::pair<model::EnvId, model::ObjectId>> env_objects;     // (environment, object)
+};
+
 class ColonySystem final : public TransitionSystem {
  public:
-  /// `model` must outlive the system.
-  ColonySystem(const model::CompiledModel& model, model::Mode mode);
+  /// `model` must outlive the system. The domain analysis also counts what
+  /// `injections` may bring.
+  ColonySystem(const model::CompiledModel& model, model::Mode mode, Injections injections = {});
 
   const model::CompiledModel& model() const noexcept { return model_; }
   model::Mode mode() const noexcept { return stepper_.mode(); }
@@ -47,6 +56,7 @@ class ColonySystem final : public TransitionSystem {
 
   const model::CompiledModel& model_;
   model::Stepper stepper_;
+  Injections injections_;
   model::Configuration scratch_;
   std::vector<std::vector<bool>> agent_objects_;  // per agent, per object
   std::vector<std::vector<bool>> env_objects_;    // per environment, per object

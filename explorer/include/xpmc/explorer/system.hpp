@@ -7,6 +7,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string_view>
 #include <span>
 #include <string>
 #include <vector>
@@ -40,6 +42,9 @@ class Term {
  public:
   virtual ~Term() = default;
   virtual std::int64_t value(std::span<const std::uint32_t> state) const = 0;
+  /// For an enumerated observable: the value a symbol stands for, so that
+  /// `led == red` compares with red's value; nothing otherwise.
+  virtual std::optional<std::int64_t> symbol(std::string_view) const { return std::nullopt; }
 };
 
 class TransitionSystem {

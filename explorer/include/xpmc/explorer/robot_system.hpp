@@ -1,0 +1,43 @@
+// One robot in its control loop as a transition system: a state is the
+// colony's configuration with the LED, the motors, the halted flag, what
+// arrived in the last tick and the message being sent
+// (kilobot_abstraction/robot.hpp), one transition per tick. Atoms: the
+// colony's counts, `led` (off, red, green, blue, white), `motion` (stop,
+// straight, left, right), `recv[X]` (X arrived in the last tick) and
+// `sent[X]` (the robot broadcasts X).
+#pragma once
+
+#include <memory>
+
+#include "xpmc/explorer/colony_system.hpp"
+#include "xpmc/explorer/system.hpp"
+#include "xpmc/kilobot_abstraction/robot.hpp"
+
+namespace xpmc::explorer {
+
+class RobotSystem final : public TransitionSystem {
+ public:
+  /// `model` must outlive the system.
+  RobotSystem(const model::CompiledModel& model, const kilobot::Profile& profile, model::Mode mode);
+
+  const kilobot::RobotLoop& loop() const noexcept { return loop_; }
+  kilobot::RobotLoop& loop() noexcept { return loop_; }
+  const ColonySystem& colony() const noexcept { return colony_; }
+
+  std::uint32_t word_count() const override { return loop_.word_count(); }
+  std::vector<WordDomain> domains() const override;
+  std::vector<std::vector<std::uint32_t>> initial_states() const override { return {loop_.initial()}; }
+  model::StepStatus expand(std::span<const std::uint32_t> state) override { return loop_.expand(state); }
+  bool error_state(std::span<const std::uint32_t> state) const override { return loop_.error_state(state); }
+  std::size_t successor_count() const override { return loop_.successor_count(); }
+  std::span<const std::uint32_t> successor(std::size_t i) const override { return loop_.successor(i); }
+  std::string state_text(std::span<const std::uint32_t> state) const override { return loop_.state_text(state); }
+  std::string word_text(std::uint32_t word) const override;
+  std::unique_ptr<Term> resolve(const Expr& atom, model::Diagnostics& diagnostics) const override;
+
+ private:
+  kilobot::RobotLoop loop_;
+  ColonySystem colony_;  // the colony's domains (with what the loop brings in) and atoms
+};
+
+}  // namespace xpmc::explorer

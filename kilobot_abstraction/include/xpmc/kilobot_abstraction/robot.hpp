@@ -1,0 +1,107 @@
+// One robot running an XP colony in its control loop (semantics.md section
+// 7), one transition per tick: messages received, the input module's
+// answers, the message sent, one colony step, the motors and the LED set.
+// What arrives and what the sensors answer are the tick's inputs, free
+// within their domain (scenarios restrict them), so a state has one
+// successor per input and colony choice that lead to different states.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "xpmc/kilobot_abstraction/profile.hpp"
+#include "xpmc/model/compiled.hpp"
+#include "xpmc/model/step.hpp"
+
+namespace xpmc::kilobot {
+
+/// An input the robot's loop puts into the colony: a response the input
+/// module may leave in `agent`, or a message object that may arrive in
+/// in_global_env (agent == kMessage).
+struct Injection {
+  static constexpr std::uint32_t kMessage = 0xffffffffu;
+  std::uint32_t agent = kMessage;
+  model::ObjectId object = 0;
+};
+
+/// The inputs of one tick: which message objects arrived and what each
+/// input agent's request was answered with.
+struct TickInput {
+  std::vector<model::ObjectId> received;                      // each arrived once
+  std::vector<std::pair<std::uint32_t, model::ObjectId>> answers;  // (agent, response)
+};
+
+class RobotLoop {
+ public:
+  /// `model` (a colony or swarm of one colony: the robot's own) must
+  /// outlive the loop. Agents the profile names but the model lacks are
+  /// simply not there (a colony without a LED agent has an LED that stays off).
+  RobotLoop(const model::CompiledModel& model, const Profile& profile, model::Mode mode);
+
+  const model::CompiledModel& model() const noexcept { return model_; }
+  const Profile& profile() const noexcept { return profile_; }
+
+  // State layout: the colony's configuration words, then these.
+  std::uint32_t word_count() const noexcept { return words_; }
+  std::uint32_t led_word() const noexcept { return base_; }
+  std::uint32_t motion_word() const noexcept { return base_ + 1; }
+  std::uint32_t halted_word() const noexcept { return base_ + 2; }     // 1: the colony halted, the robot stopped
+  std::uint32_t received_word(std::size_t i) const noexcept { return base_ + 3 + static_cast<std::uint32_t>(i); }
+  std::uint32_t sent_word(std::size_t i) const noexcept {
+    return base_ + 3 + static_cast<std::uint32_t>(receivable_.size() + i);
+  }
+  /// Objects that can arrive in a message (what `<I=>` rules take from
+  /// in_global_env), and that can be sent (what `<=O>` rules put into
+  /// out_global_env, but `e` and END), in id order.
+  const std::vector<model::ObjectId>& receivable() const noexcept { return receivable_; }
+  const std::vector<model::ObjectId>& sendable() const noexcept { return sendable_; }
+  const std::vector<Injection>& injections() const noexcept { return injections_; }
+  std::int32_t motion_agent() const noexcept { return motion_agent_; }
+  std::int32_t led_agent() const noexcept { return led_agent_; }
+
+  std::vector<std::uint32_t> initial() const;
+
+  /// The successors of `state` for every input: finished (with
+  /// successors), halted (a halted robot has none) or error (an error state
+  /// has none). A tick whose colony step halts leads to the halted robot
+  /// (motors stopped, LED green); one that errs to the error state (motors
+  /// stopped, LED red). Successors are distinct; each keeps the first input
+  /// that led to it.
+  model::StepStatus expand(std::span<const std::uint32_t> state);
+  std::size_t successor_count() const noexcept { return successors_.size(); }
+  std::span<const std::uint32_t> successor(std::size_t i) const noexcept { return successors_[i]; }
+  const TickInput& successor_input(std::size_t i) const noexcept { return inputs_[i]; }
+
+  bool error_state(std::span<const std::uint32_t> state) const {
+    return state[model_.status_word()] == static_cast<std::uint32_t>(model::RunStatus::error);
+  }
+  std::string state_text(std::span<const std::uint32_t> state) const;
+
+ private:
+  struct Answerable {
+    std::uint32_t agent;
+    model::ObjectId request;
+    std::vector<model::ObjectId> responses;
+  };
+  void tick(std::span<const std::uint32_t> state, const TickInput& input);
+  void add(std::vector<std::uint32_t> words, const TickInput& input);
+
+  const model::CompiledModel& model_;
+  Profile profile_;
+  model::Stepper stepper_;
+  std::uint32_t base_ = 0, words_ = 0;
+  std::vector<model::ObjectId> receivable_, sendable_;
+  std::vector<Answerable> answerable_;
+  std::vector<Injection> injections_;
+  std::int32_t motion_agent_ = -1, led_agent_ = -1;
+  std::vector<std::pair<model::ObjectId, Motion>> motion_objects_;
+  std::vector<std::pair<model::ObjectId, Colour>> led_objects_;
+  std::int64_t end_ = -1;
+  model::Configuration scratch_;
+  std::vector<std::vector<std::uint32_t>> successors_;
+  std::vector<TickInput> inputs_;
+};
+
+}  // namespace xpmc::kilobot
