@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "exit_codes.hpp"
+#include "robot_trace.hpp"
 #include "trace_format.hpp"
 #include "xpmc/model/printer.hpp"
 #include "xpmc/model/step.hpp"
@@ -35,7 +36,12 @@ int replay(const SimulateOptions& options, std::ostream& out, std::ostream& err)
     return kExitBadInput;
   }
   try {
-    if (trace.value("format", "") != "xpmc-trace") throw std::runtime_error("not an xpmc trace (no \"format\": \"xpmc-trace\")");
+    if (trace.value("format", "") == "xpmc-robot-trace") {
+      return replay_robot_trace(trace, options.replay, options.file, options.strict, out, err);
+    }
+    if (trace.value("format", "") != "xpmc-trace") {
+      throw std::runtime_error("not an xpmc trace (no \"format\": \"xpmc-trace\" or \"xpmc-robot-trace\")");
+    }
     ExpansionOptions expansion;
     const auto& ex = trace.at("expansion");
     expansion.robots = ex.at("robots").get<std::uint32_t>();

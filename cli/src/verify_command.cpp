@@ -14,11 +14,13 @@
 #include <nlohmann/json.hpp>
 
 #include "exit_codes.hpp"
+#include "robot_trace.hpp"
 #include "trace_format.hpp"
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/colony_system.hpp"
 #include "xpmc/explorer/explore.hpp"
 #include "xpmc/explorer/property.hpp"
+#include "xpmc/explorer/robot_system.hpp"
 
 namespace xpmc::cli {
 
@@ -138,7 +140,15 @@ nlohmann::json trace_json(const Trace& t, const RunnableModel& r, const std::str
 
 void print_trace(const Trace& t, const CompiledModel& m, std::ostream& out) {
   out << fmt::format("      initial: {}\n", m.to_text(t.configurations.front()));
-  for (std::size_t i = 0; i < t.steps.size(); ++i) {
+  constexpr std::size_t kShown = 15;  // a longer text trace shows its first and last steps
+  const std::size_t n = t.steps.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (n > 2 * kShown && i == kShown) {
+      out << fmt::format("      ... {} steps not shown (every step is in the trace of --trace-dir and --json) ...\n",
+                         n - 2 * kShown);
+      i = n - kShown - 1;
+      continue;
+    }
     std::ostringstream step;
     print_step_text(m, i + 1, t.steps[i].status, t.steps[i].choice, t.configurations[i], t.steps[i].after, step);
     std::istringstream lines(step.str());
@@ -220,6 +230,12 @@ CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
   cmd->add_flag("--strict", options.strict, "Treat every Lulu leniency as an error");
   cmd->add_flag("--no-progress", options.no_progress, "No progress line on stderr");
   cmd->add_flag("--progress", options.progress_given, "A progress line on stderr even when it is no terminal");
+  cmd->add_flag("--robot", options.robot,
+                "Check the colony in its Kilobot control loop: one transition per tick, messages and sensor "
+                "answers as inputs (docs/kilobot.md)");
+  cmd->add_option("--profile", options.profile, "Control-alphabet profile file (TOML, docs/kilobot.md); implies --robot");
+  cmd->add_option("--scenario", options.scenario,
+                  "Scenario file restricting the robot's inputs (TOML, docs/kilobot.md); implies --robot");
   add_expansion_options(cmd, options.expansion);
   return cmd;
 }
@@ -242,7 +258,23 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   auto runnable = read_runnable(options.file, options.strict, options.expansion, err);
   if (!runnable) return kExitBadInput;
   const CompiledModel& m = *runnable->compiled;
-  ex::ColonySystem system(m, *mode);
+  const bool robot = options.robot || !options.profile.empty() || !options.scenario.empty();
+  std::optional<RobotSetup> setup;
+  std::unique_ptr<ex::TransitionSystem> system_ptr;
+  ex::RobotSystem* robot_system = nullptr;
+  if (robot) {
+    setup = read_robot_setup(options.profile, options.scenario, err);
+    if (!setup) return kExitBadInput;
+    model::Diagnostics d;
+    auto rs = std::make_unique<ex::RobotSystem>(m, setup->profile, *mode, setup->scenario, d);
+    err << model::render(d, setup->scenario_file ? *setup->scenario_file : *runnable->source);
+    if (d.has_errors()) return kExitBadInput;
+    robot_system = rs.get();
+    system_ptr = std::move(rs);
+  } else {
+    system_ptr = std::make_unique<ex::ColonySystem>(m, *mode);
+  }
+  ex::TransitionSystem& system = *system_ptr;
 
   // Properties: every file, then every --property, else the defaults.
   std::vector<PropertySource> sources;
@@ -322,6 +354,25 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   // Findings that are not properties: counts past the bound, and counts
   // past 255 (the firmware's uint8_t).
   model::Stepper stepper(m, *mode);
+  // Evidence as a replayable trace and as text, for a colony or a robot.
+  auto evidence_json = [&](const ex::Evidence& e) {
+    if (robot_system) {
+      return robot_trace_json(rebuild_robot_trace(e, graph, robot_system->loop()), robot_system->loop(), *runnable,
+                              options.file, *mode, *setup, e.what);
+    }
+    return trace_json(rebuild(e, graph, stepper), *runnable, options.file, *mode, e.what);
+  };
+  auto evidence_text = [&](const ex::Evidence& e, std::ostream& o) {
+    if (robot_system) {
+      print_robot_trace(rebuild_robot_trace(e, graph, robot_system->loop()), robot_system->loop(), o);
+    } else {
+      print_trace(rebuild(e, graph, stepper), m, o);
+    }
+  };
+  auto evidence_steps = [&](const ex::Evidence& e) {
+    return robot_system ? rebuild_robot_trace(e, graph, robot_system->loop()).ticks.size()
+                        : rebuild(e, graph, stepper).steps.size();
+  };
   struct Finding {
     std::string kind, message;
     std::optional<ex::Evidence> evidence;
@@ -389,6 +440,12 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     doc["mode"] = options.mode;
     doc["search"] = options.search;
     doc["count_bound"] = options.count_bound;
+    doc["robot"] = nullptr;
+    if (robot_system) {
+      doc["robot"] = {{"profile", options.profile.empty() ? std::string("kilobot") : options.profile},
+                      {"scenario", options.scenario.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.scenario)},
+                      {"delivery", std::string(kilobot::to_string(robot_system->loop().profile().delivery))}};
+    }
     doc["expansion"] = trace_header(options.file, *mode, runnable->expansion, runnable->uses_wildcards, m)["expansion"];
     doc["exploration"] = {{"states", st.states},
                           {"transitions", st.transitions},
@@ -408,7 +465,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     for (const auto& f : findings) {
       nlohmann::json j = {{"kind", f.kind}, {"message", f.message}};
       if (f.evidence) {
-        auto t = trace_json(rebuild(*f.evidence, graph, stepper), *runnable, options.file, *mode, f.evidence->what);
+        auto t = evidence_json(*f.evidence);
         if (auto path = write_trace(t, f.kind); !path.empty()) j["trace_file"] = path;
         j["trace"] = std::move(t);
       }
@@ -433,7 +490,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       }
       nlohmann::json ev = nlohmann::json::array();
       for (const auto& e : r.evidence) {
-        auto t = trace_json(rebuild(e, graph, stepper), *runnable, options.file, *mode, e.what);
+        auto t = evidence_json(e);
         nlohmann::json item = {{"what", e.what}};
         if (auto path = write_trace(t, p.name.empty() ? p.text : p.name); !path.empty()) item["trace_file"] = path;
         item["trace"] = std::move(t);
@@ -450,6 +507,13 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
 
   out << fmt::format("verify {}: mode {}, {} search, count bound {}", options.file, options.mode, options.search,
                      options.count_bound);
+  if (robot_system) {
+    const auto& loop = robot_system->loop();
+    out << fmt::format("\nrobot: its control loop under profile {} ({} delivery), {}; one transition per tick",
+                       setup->profile.name, kilobot::to_string(loop.profile().delivery),
+                       options.scenario.empty() ? std::string("free inputs")
+                                                : fmt::format("scenario {}", setup->scenario.name));
+  }
   if (runnable->uses_wildcards) {
     out << fmt::format(", wildcards {} over robots 0..{} (own id {})", model::to_string(runnable->expansion.flavour),
                        runnable->expansion.robots - 1, runnable->expansion.own_id);
@@ -470,10 +534,9 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   for (const auto& f : findings) {
     out << fmt::format("\n{}: {}\n", f.kind, f.message);
     if (f.evidence) {
-      const Trace t = rebuild(*f.evidence, graph, stepper);
       out << fmt::format("    {}:\n", f.evidence->what);
-      print_trace(t, m, out);
-      const auto path = write_trace(trace_json(t, *runnable, options.file, *mode, f.evidence->what), f.kind);
+      evidence_text(*f.evidence, out);
+      const auto path = write_trace(evidence_json(*f.evidence), f.kind);
       if (!path.empty()) out << fmt::format("    trace written to {}\n", path);
     }
   }
@@ -484,18 +547,17 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     const std::string verdict = r.verdict == ex::Verdict::violated ? "VIOLATED" : std::string(ex::to_string(r.verdict));
     out << fmt::format("{:<13} {}\n    {}\n", verdict, label, r.message);
     for (const auto& e : r.evidence) {
-      const Trace t = rebuild(e, graph, stepper);
       // A counterexample is printed step by step; a witness of what holds
       // in one line (its steps go to --trace-dir and --json).
       if (r.verdict == ex::Verdict::violated) {
         out << fmt::format("    {}:\n", e.what);
-        print_trace(t, m, out);
+        evidence_text(e, out);
       } else {
-        out << fmt::format("    witness: {} ({})\n", e.what,
-                           t.steps.size() == 1 ? std::string("1 step") : fmt::format("{} steps", t.steps.size()));
+        const std::size_t n = evidence_steps(e);
+        const char* unit = robot_system ? "tick" : "step";
+        out << fmt::format("    witness: {} ({} {}{})\n", e.what, n, unit, n == 1 ? "" : "s");
       }
-      const auto path =
-          write_trace(trace_json(t, *runnable, options.file, *mode, e.what), p.name.empty() ? p.text : p.name);
+      const auto path = write_trace(evidence_json(e), p.name.empty() ? p.text : p.name);
       if (!path.empty()) out << fmt::format("    trace written to {}\n", path);
     }
   }

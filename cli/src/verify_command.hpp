@@ -30,6 +30,9 @@ struct VerifyOptions {
   bool strict = false;
   bool no_progress = false;
   bool progress_given = false;              // --progress: even when stderr is no terminal
+  bool robot = false;                       // the colony in its Kilobot control loop
+  std::string profile;                      // a profile file (implies --robot); empty: the built-in one
+  std::string scenario;                     // a scenario file (implies --robot); empty: free inputs
   ExpansionOptions expansion{};
 };
 

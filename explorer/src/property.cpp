@@ -406,11 +406,31 @@ Node Parser::parse_path() {
       ++parts;
       continue;
     }
+    // `recv(X)` and `sent(X)` are the robot's counts `recv[X]`, `sent[X]`
+    // (also per robot: `robot[2].recv(R)`)
+    const std::string_view leaf = last->text;
+    if (at("(") && (leaf == "recv" || leaf == "sent") && (parts == 1 || (indexed && parts == 2))) {
+      const Token& open = advance();
+      const Token& inside = peek();
+      if (inside.kind != TokenKind::identifier && inside.kind != TokenKind::integer &&
+          inside.kind != TokenKind::pattern) {
+        fail_expected(fmt::format("an object pattern ([A-Za-z0-9_*]+) in '{}(...)'", text));
+      }
+      node.expr.pattern = inside.text;
+      advance();
+      if (!at(")")) fail_unclosed(open, fmt::format("')' to close '{}({}'", text, inside.text));
+      node.expr.op = Op::count;
+      node.expr.text = std::move(text);
+      node.expr.range = span(first.range, advance().range);
+      return node;
+    }
     if (!at("[")) break;
     const Token& inside = peek(1);
     const bool closed = peek(2).is("]");
-    const bool where_shaped = !indexed && parts <= 2;
-    const bool index = inside.kind == TokenKind::integer && closed && (!where_shaped || peek(3).is("."));
+    // a count: WHERE[...] or COLONY.AGENT[...], or per robot ROBOT[i].WHERE[...]
+    const bool plain_where = !indexed && parts <= 2;
+    const bool where_shaped = plain_where || (indexed && parts == 2 && inside.kind != TokenKind::integer);
+    const bool index = inside.kind == TokenKind::integer && closed && (!plain_where || peek(3).is("."));
     if (index) {
       advance();
       advance();
@@ -453,6 +473,7 @@ void Parser::check_unknown_statement() {
   const Token& word = peek();
   if (word.kind != TokenKind::identifier || detail::is_keyword(word.text)) return;
   const Token& next = peek(1);
+  if ((word.text == "recv" || word.text == "sent") && next.is("(")) return;  // recv(X), sent(X)
   const bool formula_follows = (next.kind == TokenKind::identifier && !detail::is_keyword(next.text)) ||
                                next.kind == TokenKind::integer || next.is("(") ||
                                (next.kind == TokenKind::identifier && detail::find_prefix(next.text) != nullptr);

@@ -61,17 +61,36 @@ bool glob(std::string_view pattern, std::string_view name) {
 
 }  // namespace
 
+namespace {
+// `quiet`: whether a tick without messages would change nothing.
+class Quiet final : public Term {
+ public:
+  explicit Quiet(kilobot::RobotLoop& loop) : loop_(loop) {}
+  std::int64_t value(std::span<const std::uint32_t> state) const override { return loop_.quiet(state) ? 1 : 0; }
+
+ private:
+  kilobot::RobotLoop& loop_;
+};
+}  // namespace
+
 RobotSystem::RobotSystem(const model::CompiledModel& model, const kilobot::Profile& profile, model::Mode mode)
-    : loop_(model, profile, mode), colony_(model, mode, injections_of(loop_)) {}
+    : loop_(model, profile, mode),
+      probe_(std::make_unique<kilobot::RobotLoop>(model, profile, mode)),
+      colony_(model, mode, injections_of(loop_)) {}
+
+RobotSystem::RobotSystem(const model::CompiledModel& model, const kilobot::Profile& profile, model::Mode mode,
+                         const kilobot::Scenario& scenario, model::Diagnostics& diagnostics)
+    : loop_(model, profile, mode, scenario, diagnostics), colony_(model, mode, injections_of(loop_)) {
+  model::Diagnostics again;  // the same problems, already reported
+  probe_ = std::make_unique<kilobot::RobotLoop>(model, profile, mode, scenario, again);
+}
 
 std::vector<WordDomain> RobotSystem::domains() const {
   std::vector<WordDomain> d = colony_.domains();
+  const std::uint32_t base = loop_.model().word_count();
   d.resize(loop_.word_count());
-  d[loop_.led_word()].max = static_cast<std::uint32_t>(kilobot::Colour::white);
-  d[loop_.motion_word()].max = static_cast<std::uint32_t>(kilobot::Motion::right);
-  d[loop_.halted_word()].max = 1;
-  for (std::size_t i = 0; i < loop_.receivable().size(); ++i) d[loop_.received_word(i)].max = 1;
-  for (std::size_t i = 0; i < loop_.sendable().size(); ++i) d[loop_.sent_word(i)].max = 1;
+  const auto max = loop_.extra_word_maxima();
+  for (std::size_t i = 0; i < max.size(); ++i) d[base + i].max = max[i];
   return d;
 }
 
@@ -87,7 +106,9 @@ std::string RobotSystem::word_text(std::uint32_t word) const {
   for (std::size_t i = 0; i < loop_.sendable().size(); ++i) {
     if (word == loop_.sent_word(i)) return fmt::format("whether {} is sent", objects[loop_.sendable()[i]]);
   }
-  return fmt::format("word {}", word);
+  if (word == loop_.sequence_word()) return "the position in the scenario's sequence";
+  if (word == loop_.window_word()) return "the scenario's recent ticks with messages";
+  return fmt::format("the scenario's memory (word {})", word);
 }
 
 std::unique_ptr<Term> RobotSystem::resolve(const Expr& atom, model::Diagnostics& diagnostics) const {
@@ -101,6 +122,7 @@ std::unique_ptr<Term> RobotSystem::resolve(const Expr& atom, model::Diagnostics&
     return std::make_unique<Enumerated<Motion, 4>>(
         loop_.motion_word(), std::array{Motion::stop, Motion::straight, Motion::left, Motion::right});
   }
+  if (atom.op == Op::name && atom.text == "quiet") return std::make_unique<Quiet>(*probe_);
   if (atom.op == Op::count && (atom.text == "recv" || atom.text == "sent")) {
     const bool recv = atom.text == "recv";
     const auto& objects = recv ? loop_.receivable() : loop_.sendable();

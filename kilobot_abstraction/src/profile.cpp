@@ -6,10 +6,7 @@
 
 #include <fmt/format.h>
 
-// toml++ header-only, in this one file: nothing to link or export.
-#define TOML_HEADER_ONLY 1
-#define TOML_EXCEPTIONS 0
-#include <toml++/toml.h>
+#include "toml_reader.hpp"
 
 namespace xpmc::kilobot {
 
@@ -112,9 +109,9 @@ namespace {
 
 // Reading a profile file: every value is checked for its type, and every
 // problem reported at the value's position in the file.
-class ProfileReader {
+class ProfileReader : TomlReader {
  public:
-  ProfileReader(const model::SourceFile& file, model::Diagnostics& d) : file_(file), d_(d) {}
+  ProfileReader(const model::SourceFile& file, model::Diagnostics& d) : TomlReader(file, d, "profile-value") {}
 
   std::optional<Profile> read() {
     auto parsed = toml::parse(std::string_view(file_.text()), file_.name());
@@ -166,61 +163,6 @@ class ProfileReader {
   }
 
  private:
-  model::SourceRange at(const toml::source_position& pos) const {
-    // toml++ counts lines and columns from 1, columns in code points; our
-    // columns count bytes, so locate the line and walk it.
-    model::SourceRange r;
-    const std::uint32_t line = std::max<std::uint32_t>(pos.line, 1);
-    if (line > file_.line_count()) return {file_.location(static_cast<std::uint32_t>(file_.text().size())), 0};
-    const std::string_view text = file_.line_text(line);
-    std::uint32_t byte = 0;
-    for (std::uint32_t col = 1; col < pos.column && byte < text.size(); ++col) {
-      ++byte;
-      while (byte < text.size() && (static_cast<unsigned char>(text[byte]) & 0xc0) == 0x80) ++byte;
-    }
-    const std::uint32_t offset = static_cast<std::uint32_t>(text.data() - file_.text().data()) + byte;
-    r.begin = file_.location(offset);
-    r.length = byte < text.size() ? 1 : 0;
-    return r;
-  }
-  void error(const toml::node* node, std::string message) {
-    d_.error("profile-value", node ? at(node->source().begin) : model::SourceRange{}, std::move(message));
-  }
-  std::string string_or(const toml::table& t, std::string_view key, std::string fallback) {
-    const toml::node* n = t.get(key);
-    if (!n) return fallback;
-    if (auto s = n->value<std::string>()) return *s;
-    error(n, fmt::format("'{}' must be a string", key));
-    return fallback;
-  }
-  std::optional<std::string> string_value(const toml::node& n, std::string_view what) {
-    if (auto s = n.value<std::string>()) {
-      if (!s->empty()) return s;
-    }
-    error(&n, fmt::format("'{}' must be a non-empty string", what));
-    return std::nullopt;
-  }
-  std::optional<std::int64_t> integer_value(const toml::node& n, std::string_view what, std::int64_t lo,
-                                            std::int64_t hi) {
-    if (auto v = n.value_exact<std::int64_t>()) {
-      if (*v >= lo && *v <= hi) return v;
-    }
-    error(&n, fmt::format("'{}' must be an integer from {} to {}", what, lo, hi));
-    return std::nullopt;
-  }
-  std::vector<std::string> strings(const toml::node& n, std::string_view what) {
-    std::vector<std::string> out;
-    const toml::array* a = n.as_array();
-    if (!a || a->empty()) {
-      error(&n, fmt::format("'{}' must be a non-empty array of strings", what));
-      return out;
-    }
-    for (const auto& item : *a) {
-      if (auto s = string_value(item, what)) out.push_back(*s);
-    }
-    return out;
-  }
-
   // [[input]] tables: agent, request, responses. One for an (agent, request)
   // pair the profile already has replaces its responses.
   void read_inputs(const toml::node& value, Profile& p) {
@@ -298,8 +240,6 @@ class ProfileReader {
     }
   }
 
-  const model::SourceFile& file_;
-  model::Diagnostics& d_;
 };
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "xpmc/kilobot_abstraction/robot.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -22,11 +23,31 @@ bool matches(std::string_view pattern, std::string_view name) {
 
 constexpr std::size_t kMaxReceivable = 16;  // 2^16 message inputs per tick at most
 
+std::string names(const model::CompiledModel& m, const std::vector<ObjectId>& objects) {
+  std::string out;
+  for (ObjectId o : objects) out += (out.empty() ? "" : ", ") + m.objects()[o];
+  return out.empty() ? "nothing" : out;
+}
+
 }  // namespace
 
 RobotLoop::RobotLoop(const model::CompiledModel& model, const Profile& profile, model::Mode mode)
     : model_(model), profile_(profile), stepper_(model, mode) {
+  model::Diagnostics d;
+  resolve(Scenario{}, d);
+  if (d.has_errors()) throw std::invalid_argument(d.all()[0].message);
+}
+
+RobotLoop::RobotLoop(const model::CompiledModel& model, const Profile& profile, model::Mode mode,
+                     const Scenario& scenario, model::Diagnostics& diagnostics)
+    : model_(model), profile_(profile), stepper_(model, mode) {
+  resolve(scenario, diagnostics);
+}
+
+void RobotLoop::resolve(const Scenario& scenario, model::Diagnostics& d) {
   const auto& m = model_;
+  scenario_ = scenario;
+  if (scenario.delivery) profile_.delivery = *scenario.delivery;
   base_ = m.word_count();
   if (auto end = m.find_object(profile_.end_object)) end_ = *end;
   for (const auto& agent : m.agents()) {
@@ -50,8 +71,22 @@ RobotLoop::RobotLoop(const model::CompiledModel& model, const Profile& profile, 
     v->erase(std::unique(v->begin(), v->end()), v->end());
   }
   if (receivable_.size() > kMaxReceivable) {
-    throw std::invalid_argument(fmt::format("{} objects can arrive in messages; at most {} are supported",
-                                            receivable_.size(), kMaxReceivable));
+    d.error("robot-too-many-messages", {},
+            fmt::format("{} objects can arrive in messages; at most {} are supported", receivable_.size(),
+                        kMaxReceivable));
+    return;
+  }
+  // A message is a bitmask over object ids: an object that travels needs an id below the limit.
+  for (const auto* v : {&receivable_, &sendable_}) {
+    for (ObjectId o : *v) {
+      if (o >= profile_.message_id_limit) {
+        d.error("message-id-limit", {},
+                fmt::format("'{}' {} in messages, but its id {} does not fit: a Kilobot message carries only ids "
+                            "below {} (7 payload bytes as a bitmask); list it earlier in the alphabet",
+                            m.objects()[o], v == &receivable_ ? "arrives" : "is sent", o,
+                            profile_.message_id_limit));
+      }
+    }
   }
   for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
     const auto& agent = m.agents()[a];
@@ -69,13 +104,91 @@ RobotLoop::RobotLoop(const model::CompiledModel& model, const Profile& profile, 
         }
       }
       if (ans.responses.empty()) continue;  // nothing the colony knows can answer it
-      for (ObjectId o : ans.responses) injections_.push_back({a, o});
       answerable_.push_back(std::move(ans));
     }
     if (motion_agent_ < 0 && agent.name == profile_.motion_agent) motion_agent_ = static_cast<std::int32_t>(a);
     if (led_agent_ < 0 && agent.name == profile_.led_agent) led_agent_ = static_cast<std::int32_t>(a);
   }
-  for (ObjectId r : receivable_) injections_.push_back({Injection::kMessage, r});
+
+  // The scenario, against what the colony can receive and be answered.
+  auto receivable_bit = [&](const std::string& name, model::SourceRange where) -> std::optional<std::uint32_t> {
+    if (auto o = m.find_object(name)) {
+      auto it = std::find(receivable_.begin(), receivable_.end(), *o);
+      if (it != receivable_.end()) return 1u << (it - receivable_.begin());
+    }
+    d.error("scenario-object", where,
+            fmt::format("'{}' cannot arrive: no <I=> rule of the colony takes it from in_global_env (it can "
+                        "receive {})",
+                        name, names(m, receivable_)));
+    return std::nullopt;
+  };
+  auto answer_of = [&](const std::string& request, const std::string& response, model::SourceRange where,
+                       std::vector<std::pair<std::size_t, ObjectId>>& out) {
+    const auto r = m.find_object(request);
+    const auto s = m.find_object(response);
+    bool any = false;
+    for (std::size_t i = 0; i < answerable_.size(); ++i) {
+      if (!r || answerable_[i].request != *r) continue;
+      any = true;
+      const auto& rs = answerable_[i].responses;
+      if (!s || std::find(rs.begin(), rs.end(), *s) == rs.end()) {
+        d.error("scenario-answer", where,
+                fmt::format("the input module does not answer '{}' with '{}' (its answers: {})", request, response,
+                            names(m, rs)));
+        return;
+      }
+      out.emplace_back(i, *s);
+    }
+    if (!any) {
+      d.error("scenario-answer", where,
+              fmt::format("no input agent of the colony asks '{}' (what the profile's input module answers)",
+                          request));
+    }
+  };
+  if (scenario.message_sets) {
+    for (const auto& set : *scenario.message_sets) {
+      std::uint32_t mask = 0;
+      for (const auto& name : set) {
+        if (auto bit = receivable_bit(name, scenario.where_messages)) mask |= *bit;
+      }
+      if (std::find(message_masks_.begin(), message_masks_.end(), mask) == message_masks_.end()) {
+        message_masks_.push_back(mask);
+      }
+    }
+  } else {
+    for (std::uint32_t mask = 0; mask < (1u << receivable_.size()); ++mask) message_masks_.push_back(mask);
+  }
+  for (const auto& [request, allowed] : scenario.answers) {
+    std::vector<std::pair<std::size_t, ObjectId>> kept;
+    for (const auto& response : allowed) answer_of(request, response, scenario.where_answers, kept);
+    for (auto& ans : answerable_) {
+      if (m.objects()[ans.request] != request) continue;
+      std::vector<ObjectId> restricted;
+      for (ObjectId o : ans.responses) {
+        if (std::any_of(kept.begin(), kept.end(), [&](const auto& k) { return k.second == o; })) restricted.push_back(o);
+      }
+      ans.responses = std::move(restricted);
+    }
+  }
+  for (const auto& t : scenario.sequence) {
+    SequenceTick st;
+    for (const auto& name : t.messages) {
+      if (auto bit = receivable_bit(name, t.where)) st.mask |= *bit;
+    }
+    for (const auto& [request, response] : t.answers) answer_of(request, response, t.where, st.answers);
+    sequence_.push_back(std::move(st));
+  }
+
+  // What the loop may bring into the colony (for the explorer's domain analysis).
+  std::uint32_t arriving = 0;
+  for (std::uint32_t mask : message_masks_) arriving |= mask;
+  for (const auto& st : sequence_) arriving |= st.mask;
+  for (const auto& ans : answerable_) {
+    for (ObjectId o : ans.responses) injections_.push_back({ans.agent, o});
+  }
+  for (std::size_t i = 0; i < receivable_.size(); ++i) {
+    if ((arriving >> i) & 1) injections_.push_back({Injection::kMessage, receivable_[i]});
+  }
   for (const auto& o : profile_.motion_objects) {
     if (auto id = m.find_object(o.object)) motion_objects_.emplace_back(*id, o.meaning);
   }
@@ -83,25 +196,47 @@ RobotLoop::RobotLoop(const model::CompiledModel& model, const Profile& profile, 
     if (auto id = m.find_object(o.object)) led_objects_.emplace_back(*id, o.meaning);
   }
   words_ = base_ + 3 + static_cast<std::uint32_t>(receivable_.size() + sendable_.size());
+  if (!sequence_.empty()) sequence_word_ = words_++;
+  if (scenario.rate) window_word_ = words_++;
+  if (scenario.slow) {
+    last_answer_word_ = words_;
+    words_ += static_cast<std::uint32_t>(answerable_.size());
+  }
   scratch_.words.resize(base_);
+}
+
+std::vector<std::uint32_t> RobotLoop::extra_word_maxima() const {
+  std::vector<std::uint32_t> max(words_ - base_, 1);  // flags
+  max[led_word() - base_] = static_cast<std::uint32_t>(Colour::white);
+  max[motion_word() - base_] = static_cast<std::uint32_t>(Motion::right);
+  if (sequence_word_ != kNoWord) max[sequence_word_ - base_] = static_cast<std::uint32_t>(sequence_.size());
+  if (window_word_ != kNoWord) {
+    max[window_word_ - base_] = scenario_.rate->per > 1 ? (1u << (scenario_.rate->per - 1)) - 1 : 0;
+  }
+  for (std::size_t i = 0; i < answerable_.size() && last_answer_word_ != kNoWord; ++i) {
+    max[last_answer_word(i) - base_] = static_cast<std::uint32_t>(model_.objects().size());
+  }
+  return max;
 }
 
 std::vector<std::uint32_t> RobotLoop::initial() const {
   std::vector<std::uint32_t> w(model_.initial().words);
-  w.resize(words_, 0);  // LED off, motors stopped, running, nothing received or sent
+  w.resize(words_, 0);  // LED off, motors stopped, running, nothing received or sent, the scenario at its start
   return w;
 }
 
-void RobotLoop::add(std::vector<std::uint32_t> words, const TickInput& input) {
-  for (const auto& s : successors_) {
-    if (s == words) return;
+std::uint32_t RobotLoop::mask_of(const TickInput& input) const {
+  std::uint32_t mask = 0;
+  for (ObjectId o : input.received) {
+    mask |= 1u << (std::find(receivable_.begin(), receivable_.end(), o) - receivable_.begin());
   }
-  successors_.push_back(std::move(words));
-  inputs_.push_back(input);
+  return mask;
 }
 
-// One tick for one input (semantics.md section 7, steps 1 to 5).
-void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& input) {
+// One tick for one input (semantics.md section 7, steps 1 to 5); `memory`
+// is the scenario's memory after this tick.
+void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& input,
+                     std::span<const std::uint32_t> memory, Out out) {
   const auto& m = model_;
   std::copy(state.begin(), state.begin() + base_, scratch_.words.begin());
   // 1. messages: each object received increments in_global_env
@@ -120,39 +255,50 @@ void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& inpu
   }
   // 3. END in out_global_env: what is there becomes the message sent, and
   //    out_global_env is emptied; otherwise the last message is sent again
-  std::vector<std::uint32_t> sent(state.begin() + sent_word(0), state.begin() + words_);
+  const std::uint32_t sent_end = sent_word(0) + static_cast<std::uint32_t>(sendable_.size());
+  std::vector<std::uint32_t> sent(state.begin() + sent_word(0), state.begin() + sent_end);
   if (end_ >= 0 && scratch_.words[m.env_word(m.out_global_env(), static_cast<ObjectId>(end_))] != 0) {
     for (std::size_t i = 0; i < sendable_.size(); ++i) {
       sent[i] = scratch_.words[m.env_word(m.out_global_env(), sendable_[i])] != 0 ? 1 : 0;
     }
     for (ObjectId o = 0; o < m.objects().size(); ++o) scratch_.words[m.env_word(m.out_global_env(), o)] = 0;
   }
-  auto extras = [&](std::vector<std::uint32_t>& w, std::uint32_t led, std::uint32_t motion, bool halted) {
+  const std::uint32_t received = mask_of(input);
+  auto add = [&](std::vector<std::uint32_t> w, std::uint32_t led, std::uint32_t motion, bool halted,
+                 const model::Successor* s) {
     w.resize(words_, 0);
     w[led_word()] = led;
     w[motion_word()] = motion;
     w[halted_word()] = halted ? 1 : 0;
-    for (std::size_t i = 0; i < receivable_.size(); ++i) {
-      w[received_word(i)] = std::find(input.received.begin(), input.received.end(), receivable_[i]) !=
-                                    input.received.end()
-                                ? 1
-                                : 0;
-    }
+    for (std::size_t i = 0; i < receivable_.size(); ++i) w[received_word(i)] = (received >> i) & 1;
     std::copy(sent.begin(), sent.end(), w.begin() + sent_word(0));
+    std::copy(memory.begin(), memory.end(), w.begin() + sent_end);
+    for (const auto& other : *out.states) {
+      if (other == w) return;
+    }
+    out.states->push_back(std::move(w));
+    TickRecord rec;
+    rec.input = input;
+    if (s) {
+      rec.status = s->status;
+      rec.choice.assign(s->choice.begin(), s->choice.end());
+      rec.error = s->error;
+    } else {
+      rec.status = model::StepStatus::halted;
+    }
+    out.records->push_back(std::move(rec));
   };
   // 4. one colony step; after halted or error the robot stops for good
   const auto status = stepper_.enumerate(scratch_);
   if (status == model::StepStatus::halted) {
-    std::vector<std::uint32_t> w(scratch_.words);
-    extras(w, static_cast<std::uint32_t>(Colour::green), static_cast<std::uint32_t>(Motion::stop), true);
-    add(std::move(w), input);
+    add(scratch_.words, static_cast<std::uint32_t>(Colour::green), static_cast<std::uint32_t>(Motion::stop), true,
+        nullptr);
     return;
   }
   for (const auto& s : stepper_.successors()) {
     std::vector<std::uint32_t> w(s.words.begin(), s.words.end());
     if (s.status == model::StepStatus::error) {
-      extras(w, static_cast<std::uint32_t>(Colour::red), static_cast<std::uint32_t>(Motion::stop), false);
-      add(std::move(w), input);
+      add(std::move(w), static_cast<std::uint32_t>(Colour::red), static_cast<std::uint32_t>(Motion::stop), false, &s);
       continue;
     }
     // 5. the output module: the objects of the motion and LED agents, in
@@ -170,44 +316,127 @@ void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& inpu
     };
     scan(motion_agent_, motion_objects_, motion);
     scan(led_agent_, led_objects_, led);
-    extras(w, led, motion, false);
-    add(std::move(w), input);
+    add(std::move(w), led, motion, false, &s);
+  }
+}
+
+// Every answer combination for one set of arriving messages. `fixed` gives
+// a sequence tick's answers; unless `answers_free`, a request answered
+// before gets its last answer again (a slow environment while the robot is
+// busy).
+void RobotLoop::inputs(std::span<const std::uint32_t> state, std::uint32_t mask, const SequenceTick* fixed,
+                       bool answers_free, std::span<const std::uint32_t> memory_now, Out out) {
+  std::vector<std::size_t> asked;  // indices into answerable_ of the requests held now
+  std::vector<std::vector<ObjectId>> options;
+  for (std::size_t i = 0; i < answerable_.size(); ++i) {
+    const auto& ans = answerable_[i];
+    const auto& agent = model_.agents()[ans.agent];
+    const auto* slots = state.data() + agent.first_slot;
+    if (std::find(slots, slots + agent.capacity, ans.request) == slots + agent.capacity) continue;
+    std::vector<ObjectId> opts = ans.responses;
+    if (fixed) {
+      for (const auto& [k, response] : fixed->answers) {
+        if (k == i) opts = {response};
+      }
+    }
+    if (!answers_free && last_answer_word_ != kNoWord) {
+      const std::uint32_t last = state[last_answer_word(i)];
+      if (last != 0) opts = {last - 1};
+    }
+    if (opts.empty()) return;  // the scenario leaves this request no answer: no tick
+    asked.push_back(i);
+    options.push_back(std::move(opts));
+  }
+  TickInput input;
+  for (std::size_t i = 0; i < receivable_.size(); ++i) {
+    if ((mask >> i) & 1) input.received.push_back(receivable_[i]);
+  }
+  // the scenario's memory after this tick, but the last answers
+  std::vector<std::uint32_t> memory(memory_now.begin(), memory_now.end());
+  const std::uint32_t first = sent_word(0) + static_cast<std::uint32_t>(sendable_.size());
+  if (sequence_word_ != kNoWord && fixed) {
+    std::uint32_t& pos = memory[sequence_word_ - first];
+    pos = pos + 1 == sequence_.size() && scenario_.after == AfterSequence::repeat ? 0 : pos + 1;
+  }
+  if (window_word_ != kNoWord) {
+    std::uint32_t& window = memory[window_word_ - first];
+    const std::uint32_t keep = scenario_.rate->per > 1 ? (1u << (scenario_.rate->per - 1)) - 1 : 0;
+    window = ((window << 1) | (mask != 0 ? 1u : 0u)) & keep;
+  }
+  std::vector<std::size_t> pick(asked.size(), 0);
+  for (;;) {
+    input.answers.clear();
+    for (std::size_t i = 0; i < asked.size(); ++i) {
+      const ObjectId response = options[i][pick[i]];
+      input.answers.emplace_back(answerable_[asked[i]].agent, response);
+      if (last_answer_word_ != kNoWord) memory[last_answer_word(asked[i]) - first] = response + 1;
+    }
+    tick(state, input, memory, out);
+    std::size_t i = 0;
+    for (; i < asked.size(); ++i) {
+      if (++pick[i] < options[i].size()) break;
+      pick[i] = 0;
+    }
+    if (i == asked.size()) break;
   }
 }
 
 model::StepStatus RobotLoop::expand(std::span<const std::uint32_t> state) {
   successors_.clear();
-  inputs_.clear();
+  records_.clear();
   if (error_state(state)) return model::StepStatus::error;
   if (state[halted_word()] != 0) return model::StepStatus::halted;
-  // the requests held now, and their possible answers
-  std::vector<const Answerable*> asked;
-  for (const auto& ans : answerable_) {
-    const auto& agent = model_.agents()[ans.agent];
-    const auto* slots = state.data() + agent.first_slot;
-    if (std::find(slots, slots + agent.capacity, ans.request) != slots + agent.capacity) asked.push_back(&ans);
+  const std::uint32_t first = sent_word(0) + static_cast<std::uint32_t>(sendable_.size());
+  const std::span<const std::uint32_t> memory(state.begin() + first, state.begin() + words_);
+  const Out out{&successors_, &records_};
+  const std::uint32_t pos = sequence_word_ != kNoWord ? state[sequence_word_] : 0;
+  if (pos < sequence_.size()) {
+    inputs(state, sequence_[pos].mask, &sequence_[pos], true, memory, out);
+    return model::StepStatus::finished;
   }
-  std::vector<std::size_t> pick(asked.size(), 0);
-  TickInput input;
-  for (std::uint32_t mask = 0; mask < (1u << receivable_.size()); ++mask) {
-    input.received.clear();
-    for (std::size_t i = 0; i < receivable_.size(); ++i) {
-      if ((mask >> i) & 1) input.received.push_back(receivable_[i]);
-    }
-    std::fill(pick.begin(), pick.end(), 0);
-    for (;;) {
-      input.answers.clear();
-      for (std::size_t i = 0; i < asked.size(); ++i) input.answers.emplace_back(asked[i]->agent, asked[i]->responses[pick[i]]);
-      tick(state, input);
-      std::size_t i = 0;
-      for (; i < asked.size(); ++i) {
-        if (++pick[i] < asked[i]->responses.size()) break;
-        pick[i] = 0;
-      }
-      if (i == asked.size()) break;
-    }
+  const bool silent = !sequence_.empty() && scenario_.after == AfterSequence::silent;
+  bool may_arrive = !silent;
+  if (may_arrive && window_word_ != kNoWord) {
+    may_arrive = static_cast<std::uint32_t>(std::popcount(state[window_word_])) < scenario_.rate->at_most;
+  }
+  const bool calm = !scenario_.slow || quiet(state);
+  for (std::uint32_t mask : silent ? std::vector<std::uint32_t>{0} : message_masks_) {
+    if (mask != 0 && !(may_arrive && calm)) continue;
+    inputs(state, mask, nullptr, calm, memory, out);
   }
   return model::StepStatus::finished;
+}
+
+bool RobotLoop::quiet(std::span<const std::uint32_t> state) {
+  if (error_state(state)) return false;
+  if (state[halted_word()] != 0) return true;
+  quiet_states_.clear();
+  quiet_records_.clear();
+  const std::uint32_t first = sent_word(0) + static_cast<std::uint32_t>(sendable_.size());
+  inputs(state, 0, nullptr, false, std::span<const std::uint32_t>(state.begin() + first, state.begin() + words_),
+         Out{&quiet_states_, &quiet_records_});
+  for (const auto& s : quiet_states_) {
+    for (std::uint32_t w = 0; w < first; ++w) {
+      if (w >= received_word(0) && w < sent_word(0)) continue;  // what arrived is the tick's, not the robot's
+      if (s[w] != state[w]) return false;
+    }
+  }
+  return true;
+}
+
+std::string RobotLoop::input_text(const TickInput& input) const {
+  std::string out = fmt::format("received {{{}}}", names(model_, input.received));
+  if (input.received.empty()) out = "nothing received";
+  for (const auto& [a, response] : input.answers) {
+    for (const auto& ans : answerable_) {
+      if (ans.agent == a && std::find(ans.responses.begin(), ans.responses.end(), response) != ans.responses.end()) {
+        out += fmt::format(", {} answered {} -> {}", model_.agents()[a].name, model_.objects()[ans.request],
+                           model_.objects()[response]);
+        break;
+      }
+    }
+  }
+  return out;
 }
 
 std::string RobotLoop::state_text(std::span<const std::uint32_t> state) const {
@@ -223,6 +452,10 @@ std::string RobotLoop::state_text(std::span<const std::uint32_t> state) const {
     return s;
   };
   out += fmt::format(" received {{{}}} sent {{{}}}", list(receivable_, received_word(0)), list(sendable_, sent_word(0)));
+  if (sequence_word_ != kNoWord) out += fmt::format(" tick {}/{}", state[sequence_word_], sequence_.size());
+  if (window_word_ != kNoWord) {
+    out += fmt::format(" messages in the last {} ticks: {}", scenario_.rate->per - 1, std::popcount(state[window_word_]));
+  }
   if (state[halted_word()] != 0) out += " (robot stopped: halted)";
   return out;
 }

@@ -268,6 +268,11 @@ TEST(PropertyParserTest, Atoms) {
 
 TEST(PropertyParserTest, Counts) {
   expect_formula("AG_led[c_R]", C("AG_led", "c_R"));
+  // the robot's inputs of the last tick, also written as calls; per robot in a swarm
+  expect_formula("recv(R)", C("recv", "R"));
+  expect_formula("sent ( c_* )", C("sent", "c_*"));
+  expect_formula("robot[2].recv(R)", C("robot[2].recv", "R"));
+  expect_formula("robot[3].command[c_R]", C("robot[3].command", "c_R"));
   expect_formula("env[l_p]", C("env", "l_p"));
   expect_formula("pi2.env[x]", C("pi2.env", "x"));
   expect_formula("global_env[s_*]", C("global_env", "s_*"));
@@ -667,7 +672,8 @@ TEST(PropertyParserTest, ErrorsWithCodeAndLocation) {
       {"x[<=3]", "property-syntax", 1, 3},
       {"x[a b]", "property-syntax", 1, 5},
       {"a.b.c[x]", "property-syntax", 1, 7},
-      {"robot[3].led[x]", "property-syntax", 1, 14},
+      {"robot[3].a.b[x]", "property-syntax", 1, 14},
+      {"robot[3].recv(R", "property-unclosed", 1, 16},
       {"x[a].b", "property-syntax", 1, 5},
       {"a.", "property-syntax", 1, 3},
       {"a.3", "property-syntax", 1, 3},

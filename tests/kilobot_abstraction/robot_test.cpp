@@ -88,7 +88,7 @@ TEST(RobotLoop, EachMessageInputIsAnEdge) {
   for (std::size_t i = 0; i < loop.successor_count(); ++i) {
     const auto s = loop.successor(i);
     seen.insert({s.begin(), s.end()});
-    const auto& input = loop.successor_input(i);
+    const auto& input = loop.successor_record(i).input;
     // what arrived is recorded, and it is in in_global_env unless command took it
     for (std::size_t k = 0; k < loop.receivable().size(); ++k) {
       const bool arrived = std::count(input.received.begin(), input.received.end(), loop.receivable()[k]) != 0;
@@ -123,7 +123,7 @@ TEST(RobotLoop, OutputModuleSetsTheLedAndEndSends) {
     for (std::size_t i = 0; i < loop.successor_count(); ++i) {
       const auto s = loop.successor(i);
       std::vector<std::uint32_t> w(s.begin(), s.end());
-      if (pick(w, loop.successor_input(i))) {
+      if (pick(w, loop.successor_record(i).input)) {
         state = w;
         return;
       }
@@ -174,7 +174,7 @@ TEST(RobotLoop, TheInputModuleAnswersEachRequest) {
   std::set<std::uint32_t> in_env;
   for (std::size_t i = 0; i < 2; ++i) {
     const auto s = loop.successor(i);
-    ASSERT_EQ(loop.successor_input(i).answers.size(), 1u);
+    ASSERT_EQ(loop.successor_record(i).input.answers.size(), 1u);
     for (const char* o : {"S_all", "B_all"}) {
       if (s[m.env_word(0, object(loop, o))] == 1) in_env.insert(object(loop, o));
     }

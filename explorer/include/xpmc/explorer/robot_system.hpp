@@ -4,7 +4,8 @@
 // (kilobot_abstraction/robot.hpp), one transition per tick. Atoms: the
 // colony's counts, `led` (off, red, green, blue, white), `motion` (stop,
 // straight, left, right), `recv[X]` (X arrived in the last tick) and
-// `sent[X]` (the robot broadcasts X).
+// `sent[X]` (the robot broadcasts X), `quiet` (a tick without messages
+// would change nothing).
 #pragma once
 
 #include <memory>
@@ -17,8 +18,12 @@ namespace xpmc::explorer {
 
 class RobotSystem final : public TransitionSystem {
  public:
-  /// `model` must outlive the system.
+  /// `model` must outlive the system. Free inputs; problems throw
+  /// std::invalid_argument.
   RobotSystem(const model::CompiledModel& model, const kilobot::Profile& profile, model::Mode mode);
+  /// Inputs as `scenario` allows; problems go to `diagnostics`.
+  RobotSystem(const model::CompiledModel& model, const kilobot::Profile& profile, model::Mode mode,
+              const kilobot::Scenario& scenario, model::Diagnostics& diagnostics);
 
   const kilobot::RobotLoop& loop() const noexcept { return loop_; }
   kilobot::RobotLoop& loop() noexcept { return loop_; }
@@ -37,6 +42,7 @@ class RobotSystem final : public TransitionSystem {
 
  private:
   kilobot::RobotLoop loop_;
+  std::unique_ptr<kilobot::RobotLoop> probe_;  // evaluates `quiet` without touching loop_'s successors
   ColonySystem colony_;  // the colony's domains (with what the loop brings in) and atoms
 };
 

@@ -2,8 +2,9 @@
 // 7), one transition per tick: messages received, the input module's
 // answers, the message sent, one colony step, the motors and the LED set.
 // What arrives and what the sensors answer are the tick's inputs, free
-// within their domain (scenarios restrict them), so a state has one
-// successor per input and colony choice that lead to different states.
+// within their domain unless a scenario restricts them (scenario.hpp), so a
+// state has one successor per input and colony choice that lead to
+// different states.
 #pragma once
 
 #include <cstdint>
@@ -12,7 +13,9 @@
 #include <vector>
 
 #include "xpmc/kilobot_abstraction/profile.hpp"
+#include "xpmc/kilobot_abstraction/scenario.hpp"
 #include "xpmc/model/compiled.hpp"
+#include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/step.hpp"
 
 namespace xpmc::kilobot {
@@ -29,29 +32,56 @@ struct Injection {
 /// The inputs of one tick: which message objects arrived and what each
 /// input agent's request was answered with.
 struct TickInput {
-  std::vector<model::ObjectId> received;                      // each arrived once
+  std::vector<model::ObjectId> received;                           // each arrived once
   std::vector<std::pair<std::uint32_t, model::ObjectId>> answers;  // (agent, response)
+};
+
+/// How a successor came about: the tick's inputs and the colony's step.
+struct TickRecord {
+  TickInput input;
+  model::StepStatus status = model::StepStatus::finished;  // halted: the colony halted this tick
+  std::vector<model::AgentChoice> choice;                  // empty when halted
+  model::StepError error;
 };
 
 class RobotLoop {
  public:
   /// `model` (a colony or swarm of one colony: the robot's own) must
   /// outlive the loop. Agents the profile names but the model lacks are
-  /// simply not there (a colony without a LED agent has an LED that stays off).
+  /// simply not there (a colony without a LED agent has an LED that stays
+  /// off). Problems (a scenario naming objects the colony cannot receive, an
+  /// object that must travel but has an id past the message limit) go to
+  /// `diagnostics`, located in the scenario's file where they come from it.
+  RobotLoop(const model::CompiledModel& model, const Profile& profile, model::Mode mode,
+            const Scenario& scenario, model::Diagnostics& diagnostics);
+  /// Free inputs; problems throw std::invalid_argument.
   RobotLoop(const model::CompiledModel& model, const Profile& profile, model::Mode mode);
 
   const model::CompiledModel& model() const noexcept { return model_; }
   const Profile& profile() const noexcept { return profile_; }
+  const Scenario& scenario() const noexcept { return scenario_; }
 
   // State layout: the colony's configuration words, then these.
   std::uint32_t word_count() const noexcept { return words_; }
   std::uint32_t led_word() const noexcept { return base_; }
   std::uint32_t motion_word() const noexcept { return base_ + 1; }
-  std::uint32_t halted_word() const noexcept { return base_ + 2; }     // 1: the colony halted, the robot stopped
+  std::uint32_t halted_word() const noexcept { return base_ + 2; }  // 1: the colony halted, the robot stopped
   std::uint32_t received_word(std::size_t i) const noexcept { return base_ + 3 + static_cast<std::uint32_t>(i); }
   std::uint32_t sent_word(std::size_t i) const noexcept {
     return base_ + 3 + static_cast<std::uint32_t>(receivable_.size() + i);
   }
+  /// Where the scenario keeps its memory: the position in its fixed
+  /// sequence, the last ticks with messages (a rate limit), the last answer
+  /// to each request (a slow environment). Absent words are kNoWord.
+  static constexpr std::uint32_t kNoWord = 0xffffffffu;
+  std::uint32_t sequence_word() const noexcept { return sequence_word_; }
+  std::uint32_t window_word() const noexcept { return window_word_; }
+  std::uint32_t last_answer_word(std::size_t answerable) const noexcept {
+    return last_answer_word_ == kNoWord ? kNoWord : last_answer_word_ + static_cast<std::uint32_t>(answerable);
+  }
+  /// The largest value each word past the colony's can hold.
+  std::vector<std::uint32_t> extra_word_maxima() const;
+
   /// Objects that can arrive in a message (what `<I=>` rules take from
   /// in_global_env), and that can be sent (what `<=O>` rules put into
   /// out_global_env, but `e` and END), in id order.
@@ -63,21 +93,28 @@ class RobotLoop {
 
   std::vector<std::uint32_t> initial() const;
 
-  /// The successors of `state` for every input: finished (with
-  /// successors), halted (a halted robot has none) or error (an error state
-  /// has none). A tick whose colony step halts leads to the halted robot
-  /// (motors stopped, LED green); one that errs to the error state (motors
-  /// stopped, LED red). Successors are distinct; each keeps the first input
-  /// that led to it.
+  /// The successors of `state` for every input the scenario allows:
+  /// finished (with successors), halted (a halted robot has none) or error
+  /// (an error state has none). A tick whose colony step halts leads to the
+  /// halted robot (motors stopped, LED green); one that errs to the error
+  /// state (motors stopped, LED red). Successors are distinct; each keeps
+  /// the first input and choice that led to it.
   model::StepStatus expand(std::span<const std::uint32_t> state);
   std::size_t successor_count() const noexcept { return successors_.size(); }
   std::span<const std::uint32_t> successor(std::size_t i) const noexcept { return successors_[i]; }
-  const TickInput& successor_input(std::size_t i) const noexcept { return inputs_[i]; }
+  const TickRecord& successor_record(std::size_t i) const noexcept { return records_[i]; }
+
+  /// Quiet: a tick without messages (and with the last answers, where a
+  /// request was answered before) would change nothing the robot has or
+  /// shows, whatever the colony chooses. A halted robot is quiet; an
+  /// error state is not.
+  bool quiet(std::span<const std::uint32_t> state);
 
   bool error_state(std::span<const std::uint32_t> state) const {
     return state[model_.status_word()] == static_cast<std::uint32_t>(model::RunStatus::error);
   }
   std::string state_text(std::span<const std::uint32_t> state) const;
+  std::string input_text(const TickInput& input) const;
 
  private:
   struct Answerable {
@@ -85,23 +122,39 @@ class RobotLoop {
     model::ObjectId request;
     std::vector<model::ObjectId> responses;
   };
-  void tick(std::span<const std::uint32_t> state, const TickInput& input);
-  void add(std::vector<std::uint32_t> words, const TickInput& input);
+  struct SequenceTick {
+    std::uint32_t mask = 0;                                    // over receivable_
+    std::vector<std::pair<std::size_t, model::ObjectId>> answers;  // (answerable index, response)
+  };
+  struct Out {
+    std::vector<std::vector<std::uint32_t>>* states;
+    std::vector<TickRecord>* records;
+  };
+  void resolve(const Scenario& scenario, model::Diagnostics& d);
+  void tick(std::span<const std::uint32_t> state, const TickInput& input, std::span<const std::uint32_t> memory,
+            Out out);
+  void inputs(std::span<const std::uint32_t> state, std::uint32_t mask, const SequenceTick* fixed, bool answers_free,
+              std::span<const std::uint32_t> memory, Out out);
+  std::uint32_t mask_of(const TickInput& input) const;
 
   const model::CompiledModel& model_;
   Profile profile_;
+  Scenario scenario_;
   model::Stepper stepper_;
   std::uint32_t base_ = 0, words_ = 0;
+  std::uint32_t sequence_word_ = kNoWord, window_word_ = kNoWord, last_answer_word_ = kNoWord;
   std::vector<model::ObjectId> receivable_, sendable_;
   std::vector<Answerable> answerable_;
   std::vector<Injection> injections_;
+  std::vector<std::uint32_t> message_masks_;  // the sets allowed in a free tick
+  std::vector<SequenceTick> sequence_;
   std::int32_t motion_agent_ = -1, led_agent_ = -1;
   std::vector<std::pair<model::ObjectId, Motion>> motion_objects_;
   std::vector<std::pair<model::ObjectId, Colour>> led_objects_;
   std::int64_t end_ = -1;
   model::Configuration scratch_;
-  std::vector<std::vector<std::uint32_t>> successors_;
-  std::vector<TickInput> inputs_;
+  std::vector<std::vector<std::uint32_t>> successors_, quiet_states_;
+  std::vector<TickRecord> records_, quiet_records_;
 };
 
 }  // namespace xpmc::kilobot

@@ -1,0 +1,259 @@
+#include "robot_trace.hpp"
+
+#include <fstream>
+#include <ostream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "exit_codes.hpp"
+#include "trace_format.hpp"
+
+namespace xpmc::cli {
+
+namespace {
+
+using model::Configuration;
+
+constexpr std::size_t kShownTicks = 15;  // a longer text trace shows its first and last ticks
+
+Configuration colony_part(const kilobot::RobotLoop& loop, const std::vector<std::uint32_t>& state) {
+  const auto n = loop.model().word_count();
+  return Configuration{{state.begin(), state.begin() + n}};
+}
+
+std::vector<std::string> flagged(const kilobot::RobotLoop& loop, const std::vector<std::uint32_t>& state,
+                                 const std::vector<model::ObjectId>& objects, std::uint32_t first) {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (state[first + i] != 0) out.push_back(loop.model().objects()[objects[i]]);
+  }
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : " ") + n;
+  return out;
+}
+
+std::string shows(const kilobot::RobotLoop& loop, const std::vector<std::uint32_t>& state) {
+  return fmt::format("LED {}, motion {}, broadcasting {{{}}}{}",
+                     kilobot::to_string(static_cast<kilobot::Colour>(state[loop.led_word()])),
+                     kilobot::to_string(static_cast<kilobot::Motion>(state[loop.motion_word()])),
+                     joined(flagged(loop, state, loop.sendable(), loop.sent_word(0))),
+                     state[loop.halted_word()] != 0 ? " (halted: the robot stopped for good)"
+                     : loop.error_state(state)      ? " (error: the robot stopped for good)"
+                                                    : "");
+}
+
+nlohmann::json input_json(const kilobot::RobotLoop& loop, const kilobot::TickInput& input) {
+  const auto& m = loop.model();
+  nlohmann::json received = nlohmann::json::array();
+  for (auto o : input.received) received.push_back(m.objects()[o]);
+  nlohmann::json answers = nlohmann::json::array();
+  for (const auto& [a, response] : input.answers) {
+    answers.push_back({{"agent", m.agents()[a].name}, {"response", m.objects()[response]}});
+  }
+  return {{"received", std::move(received)}, {"answers", std::move(answers)}};
+}
+
+}  // namespace
+
+std::optional<RobotSetup> read_robot_setup(const std::string& profile_path, const std::string& scenario_path,
+                                           std::ostream& err) {
+  RobotSetup s;
+  s.profile_path = profile_path;
+  s.scenario_path = scenario_path;
+  s.profile = kilobot::builtin_profile();
+  auto read = [&](const std::string& path, std::unique_ptr<model::SourceFile>& into) {
+    std::string why;
+    auto file = model::read_source_file(path, why);
+    if (!file) {
+      err << fmt::format("xpmc: error: {}\n", why);
+      return false;
+    }
+    into = std::make_unique<model::SourceFile>(std::move(*file));
+    return true;
+  };
+  if (!profile_path.empty()) {
+    if (!read(profile_path, s.profile_file)) return std::nullopt;
+    model::Diagnostics d;
+    auto p = kilobot::parse_profile(*s.profile_file, d);
+    err << model::render(d, *s.profile_file);
+    if (!p) return std::nullopt;
+    s.profile = std::move(*p);
+  }
+  if (!scenario_path.empty()) {
+    if (!read(scenario_path, s.scenario_file)) return std::nullopt;
+    model::Diagnostics d;
+    auto sc = kilobot::parse_scenario(*s.scenario_file, d);
+    err << model::render(d, *s.scenario_file);
+    if (!sc) return std::nullopt;
+    s.scenario = std::move(*sc);
+  }
+  return s;
+}
+
+RobotTrace rebuild_robot_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
+                               kilobot::RobotLoop& loop) {
+  RobotTrace t;
+  for (std::uint32_t s : evidence.states) t.states.push_back(graph.words(s));
+  if (evidence.overflow) t.states.push_back(evidence.overflow->words);
+  if (evidence.loop_start) {
+    if (*evidence.loop_start + 1 == evidence.states.size() && graph.terminal(evidence.states.back())) {
+      t.terminal_loop = true;
+    } else {
+      t.states.push_back(t.states[*evidence.loop_start]);
+    }
+    t.loop_start = *evidence.loop_start;
+  }
+  for (std::size_t i = 0; i + 1 < t.states.size(); ++i) {
+    loop.expand(t.states[i]);
+    bool found = false;
+    for (std::size_t k = 0; k < loop.successor_count() && !found; ++k) {
+      const auto s = loop.successor(k);
+      if (std::equal(s.begin(), s.end(), t.states[i + 1].begin(), t.states[i + 1].end())) {
+        t.ticks.push_back(loop.successor_record(k));
+        found = true;
+      }
+    }
+    if (!found) {
+      throw std::logic_error(fmt::format("internal error: tick {} of the evidence is not a tick of the robot", i + 1));
+    }
+  }
+  return t;
+}
+
+void print_robot_trace(const RobotTrace& t, const kilobot::RobotLoop& loop, std::ostream& out) {
+  const auto& m = loop.model();
+  out << fmt::format("      initial: {}\n               {}\n", m.to_text(colony_part(loop, t.states.front())),
+                     shows(loop, t.states.front()));
+  const std::size_t n = t.ticks.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (n > 2 * kShownTicks && i == kShownTicks) {
+      out << fmt::format("      ... {} ticks not shown (every tick is in the trace of --trace-dir and --json) ...\n",
+                         n - 2 * kShownTicks);
+      i = n - kShownTicks - 1;
+      continue;
+    }
+    const auto& rec = t.ticks[i];
+    out << fmt::format("      tick {}: {}\n", i + 1, loop.input_text(rec.input));
+    const Configuration before = colony_part(loop, t.states[i]), after = colony_part(loop, t.states[i + 1]);
+    if (rec.status == model::StepStatus::halted) {
+      out << "        the colony halts: no agent can act\n";
+    } else {
+      std::ostringstream step;
+      print_step_text(m, i + 1, rec.status, rec.choice, before, after, step);
+      std::istringstream lines(step.str());
+      for (std::string line; std::getline(lines, line);) out << "        " << line << "\n";
+      if (rec.status == model::StepStatus::error) out << "          " << error_text(m, rec.error) << "\n";
+    }
+    out << fmt::format("        robot: {}\n", shows(loop, t.states[i + 1]));
+    if (t.loop_start && i + 1 == t.ticks.size() && !t.terminal_loop) {
+      out << fmt::format("      (back to the state after tick {}: the cycle repeats)\n", *t.loop_start);
+    }
+  }
+  if (t.terminal_loop) out << "      (a terminal state: it stays so forever)\n";
+}
+
+nlohmann::json robot_trace_json(const RobotTrace& t, const kilobot::RobotLoop& loop, const RunnableModel& r,
+                                const std::string& file, model::Mode mode, const RobotSetup& setup,
+                                const std::string& what) {
+  const auto& m = loop.model();
+  nlohmann::json doc = trace_header(file, mode, r.expansion, r.uses_wildcards, m);
+  doc["format"] = "xpmc-robot-trace";
+  doc["profile"] = setup.profile_path.empty() ? nlohmann::json("kilobot") : nlohmann::json(setup.profile_path);
+  doc["scenario"] = setup.scenario_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(setup.scenario_path);
+  doc["evidence"] = what;
+  doc["initial_state"] = loop.state_text(t.states.front());
+  nlohmann::json steps = nlohmann::json::array();
+  for (std::size_t i = 0; i < t.ticks.size(); ++i) {
+    const auto& rec = t.ticks[i];
+    const auto& after = t.states[i + 1];
+    nlohmann::json j = input_json(loop, rec.input);
+    j["tick"] = i + 1;
+    j["status"] = model::to_string(rec.status);
+    j["choices"] = rec.status == model::StepStatus::halted ? nlohmann::json::array() : choices_json(m, rec.choice);
+    if (rec.status == model::StepStatus::error) j["error"] = error_json(m, rec.error);
+    j["configuration"] = m.to_text(colony_part(loop, after));
+    j["led"] = kilobot::to_string(static_cast<kilobot::Colour>(after[loop.led_word()]));
+    j["motion"] = kilobot::to_string(static_cast<kilobot::Motion>(after[loop.motion_word()]));
+    j["sent"] = flagged(loop, after, loop.sendable(), loop.sent_word(0));
+    j["state"] = loop.state_text(after);
+    steps.push_back(std::move(j));
+  }
+  doc["steps"] = std::move(steps);
+  const auto& last = t.states.back();
+  doc["result"] = loop.error_state(last)         ? "error"
+                  : last[loop.halted_word()] != 0 ? "halted"
+                  : t.loop_start                 ? "lasso"
+                                                 : "path";
+  if (t.loop_start) doc["loop_start"] = *t.loop_start;
+  doc["final"] = loop.state_text(last);
+  return doc;
+}
+
+int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_path, const std::string& file,
+                       bool strict, std::ostream& out, std::ostream& err) {
+  ExpansionOptions expansion;
+  const auto& ex = trace.at("expansion");
+  expansion.robots = ex.at("robots").get<std::uint32_t>();
+  expansion.id = ex.at("id").get<std::uint32_t>();
+  expansion.wildcards = ex.at("wildcards").get<std::string>();
+  expansion.robots_given = true;
+  const auto mode = model::parse_mode(trace.at("mode").get<std::string>());
+  if (!mode) throw std::runtime_error("unknown mode '" + trace.at("mode").get<std::string>() + "'");
+  const std::string profile = trace.at("profile").get<std::string>();
+  const std::string scenario = trace.at("scenario").is_null() ? "" : trace.at("scenario").get<std::string>();
+  auto setup = read_robot_setup(profile == "kilobot" ? "" : profile, scenario, err);
+  if (!setup) return kExitBadInput;
+  auto runnable = read_runnable(file, strict, expansion, err);
+  if (!runnable) return kExitBadInput;
+  model::Diagnostics d;
+  kilobot::RobotLoop loop(*runnable->compiled, setup->profile, *mode, setup->scenario, d);
+  if (d.has_errors()) {
+    err << model::render(d, setup->scenario_file ? *setup->scenario_file : *runnable->source);
+    return kExitBadInput;
+  }
+  std::vector<std::uint32_t> current = loop.initial();
+  if (loop.state_text(current) != trace.at("initial_state").get<std::string>()) {
+    err << fmt::format("xpmc: error: {}: the initial state differs:\n  trace: {}\n  robot: {}\n", trace_path,
+                       trace.at("initial_state").get<std::string>(), loop.state_text(current));
+    return kExitBadInput;
+  }
+  std::uint64_t n = 0;
+  for (const auto& step : trace.at("steps")) {
+    ++n;
+    const std::string expected = step.at("state");
+    loop.expand(current);
+    std::optional<std::size_t> hit;
+    for (std::size_t k = 0; k < loop.successor_count() && !hit; ++k) {
+      const auto s = loop.successor(k);
+      if (loop.state_text(s) == expected) hit = k;
+    }
+    if (!hit) {
+      err << fmt::format("xpmc: error: {}: tick {} cannot happen: no input the scenario allows and no choice of the "
+                         "colony leads from\n  {}\n  to the recorded\n  {}\n",
+                         trace_path, n, loop.state_text(current), expected);
+      return kExitBadInput;
+    }
+    const auto& rec = loop.successor_record(*hit);
+    const nlohmann::json inputs = input_json(loop, rec.input);
+    if (inputs.at("received") != step.at("received") || inputs.at("answers") != step.at("answers")) {
+      err << fmt::format("xpmc: error: {}: tick {} reaches the recorded state with other inputs ({}) than the "
+                         "trace's (received {}, answers {})\n",
+                         trace_path, n, loop.input_text(rec.input), step.at("received").dump(),
+                         step.at("answers").dump());
+      return kExitBadInput;
+    }
+    const auto s = loop.successor(*hit);
+    current.assign(s.begin(), s.end());
+  }
+  out << fmt::format("{}: replayed {} tick{} of {} in its control loop: every tick is allowed and gives the "
+                     "recorded state\n",
+                     trace_path, n, n == 1 ? "" : "s", file);
+  return loop.error_state(current) ? kExitViolated : kExitHolds;
+}
+
+}  // namespace xpmc::cli

@@ -1,0 +1,60 @@
+// Evidence about a robot in its control loop (`xpmc verify --robot`): the
+// ticks of a path, each with its inputs (messages, sensor answers), the
+// colony's step and what the robot shows after it, as text and as the
+// replayable `xpmc-robot-trace` JSON document that `xpmc simulate --replay`
+// checks tick by tick.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "model_input.hpp"
+#include "xpmc/explorer/check.hpp"
+#include "xpmc/explorer/explore.hpp"
+#include "xpmc/kilobot_abstraction/robot.hpp"
+
+namespace xpmc::cli {
+
+/// What `--robot`, `--profile` and `--scenario` read.
+struct RobotSetup {
+  std::string profile_path;   // empty: the built-in Kilobot profile
+  std::string scenario_path;  // empty: free inputs
+  kilobot::Profile profile;
+  kilobot::Scenario scenario;
+  std::unique_ptr<model::SourceFile> profile_file, scenario_file;
+};
+
+/// Reads the profile and scenario files; reports on `err` and returns
+/// nothing on any error.
+std::optional<RobotSetup> read_robot_setup(const std::string& profile_path, const std::string& scenario_path,
+                                           std::ostream& err);
+
+struct RobotTrace {
+  std::vector<std::vector<std::uint32_t>> states;  // [0] initial
+  std::vector<kilobot::TickRecord> ticks;          // ticks[i] leads from states[i] to states[i + 1]
+  std::optional<std::size_t> loop_start;
+  bool terminal_loop = false;
+};
+
+/// Rebuilds the ticks of `evidence` by expanding each state again; a state
+/// that is no successor of the one before is an internal error (thrown).
+RobotTrace rebuild_robot_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
+                               kilobot::RobotLoop& loop);
+void print_robot_trace(const RobotTrace& trace, const kilobot::RobotLoop& loop, std::ostream& out);
+nlohmann::json robot_trace_json(const RobotTrace& trace, const kilobot::RobotLoop& loop, const RunnableModel& r,
+                                const std::string& file, model::Mode mode, const RobotSetup& setup,
+                                const std::string& what);
+
+/// Replays an `xpmc-robot-trace`: every tick must be one the loop allows
+/// (its inputs within the scenario, its choices applicable) and give the
+/// recorded state. Exit code as `xpmc simulate --replay`.
+int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_path, const std::string& file,
+                       bool strict, std::ostream& out, std::ostream& err);
+
+}  // namespace xpmc::cli

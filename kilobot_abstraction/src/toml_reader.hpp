@@ -1,0 +1,91 @@
+// Reading the project's TOML files (profiles, scenarios): every value is
+// checked for its type, and every problem is reported at the value's line
+// and column in the file. Internal to kilobot_abstraction.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <fmt/format.h>
+
+// toml++ header-only: nothing to link or export.
+#define TOML_HEADER_ONLY 1
+#define TOML_EXCEPTIONS 0
+#include <toml++/toml.h>
+
+#include "xpmc/model/diagnostic.hpp"
+#include "xpmc/model/source.hpp"
+
+namespace xpmc::kilobot {
+
+class TomlReader {
+ protected:
+  TomlReader(const model::SourceFile& file, model::Diagnostics& d, std::string code)
+      : file_(file), d_(d), code_(std::move(code)) {}
+
+  model::SourceRange at(const toml::source_position& pos) const {
+    // toml++ counts lines and columns from 1, columns in code points; our
+    // columns count bytes, so locate the line and walk it.
+    model::SourceRange r;
+    const std::uint32_t line = std::max<std::uint32_t>(pos.line, 1);
+    if (line > file_.line_count()) return {file_.location(static_cast<std::uint32_t>(file_.text().size())), 0};
+    const std::string_view text = file_.line_text(line);
+    std::uint32_t byte = 0;
+    for (std::uint32_t col = 1; col < pos.column && byte < text.size(); ++col) {
+      ++byte;
+      while (byte < text.size() && (static_cast<unsigned char>(text[byte]) & 0xc0) == 0x80) ++byte;
+    }
+    const std::uint32_t offset = static_cast<std::uint32_t>(text.data() - file_.text().data()) + byte;
+    r.begin = file_.location(offset);
+    r.length = byte < text.size() ? 1 : 0;
+    return r;
+  }
+  void error(const toml::node* node, std::string message) {
+    d_.error(code_, node ? at(node->source().begin) : model::SourceRange{}, std::move(message));
+  }
+  std::string string_or(const toml::table& t, std::string_view key, std::string fallback) {
+    const toml::node* n = t.get(key);
+    if (!n) return fallback;
+    if (auto s = n->value<std::string>()) return *s;
+    error(n, fmt::format("'{}' must be a string", key));
+    return fallback;
+  }
+  std::optional<std::string> string_value(const toml::node& n, std::string_view what) {
+    if (auto s = n.value<std::string>()) {
+      if (!s->empty()) return s;
+    }
+    error(&n, fmt::format("'{}' must be a non-empty string", what));
+    return std::nullopt;
+  }
+  std::optional<std::int64_t> integer_value(const toml::node& n, std::string_view what, std::int64_t lo,
+                                            std::int64_t hi) {
+    if (auto v = n.value_exact<std::int64_t>()) {
+      if (*v >= lo && *v <= hi) return v;
+    }
+    error(&n, fmt::format("'{}' must be an integer from {} to {}", what, lo, hi));
+    return std::nullopt;
+  }
+  std::vector<std::string> strings(const toml::node& n, std::string_view what) {
+    std::vector<std::string> out;
+    const toml::array* a = n.as_array();
+    if (!a || a->empty()) {
+      error(&n, fmt::format("'{}' must be a non-empty array of strings", what));
+      return out;
+    }
+    for (const auto& item : *a) {
+      if (auto s = string_value(item, what)) out.push_back(*s);
+    }
+    return out;
+  }
+
+
+  const model::SourceFile& file_;
+  model::Diagnostics& d_;
+  std::string code_;
+};
+
+}  // namespace xpmc::kilobot
