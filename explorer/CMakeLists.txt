@@ -7,6 +7,7 @@ xpmc_module(explorer
     src/property_printer.cpp
     src/property_syntax.cpp
     src/robot_system.cpp
+    src/swarm_system.cpp
     src/state_store.cpp
   PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction)
 # xxHash is used header-only (XXH_INLINE_ALL), so nothing is linked.

@@ -95,9 +95,11 @@ std::optional<RobotSetup> read_robot_setup(const std::string& profile_path, cons
   return s;
 }
 
-RobotTrace rebuild_robot_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
-                               kilobot::RobotLoop& loop) {
-  RobotTrace t;
+namespace {
+
+template <typename Trace, typename Loop>
+Trace rebuild_ticks(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph, Loop& loop) {
+  Trace t;
   for (std::uint32_t s : evidence.states) t.states.push_back(graph.words(s));
   if (evidence.overflow) t.states.push_back(evidence.overflow->words);
   if (evidence.loop_start) {
@@ -125,6 +127,32 @@ RobotTrace rebuild_robot_trace(const explorer::Evidence& evidence, const explore
   return t;
 }
 
+// One robot's tick, indented: its inputs, its colony's step, what it shows.
+void print_tick(const kilobot::RobotLoop& loop, std::size_t tick, const kilobot::TickRecord& rec,
+                const std::vector<std::uint32_t>& before_state, const std::vector<std::uint32_t>& after_state,
+                const std::string& indent, std::ostream& out) {
+  const auto& m = loop.model();
+  const Configuration before = colony_part(loop, before_state), after = colony_part(loop, after_state);
+  if (rec.status == model::StepStatus::halted) {
+    out << indent << "the colony does not act (halted): the robot stays stopped\n";
+  } else {
+    std::ostringstream step;
+    print_step_text(m, tick, rec.status, rec.choice, before, after, step);
+    std::istringstream lines(step.str());
+    std::string heading;
+    std::getline(lines, heading);  // "step N: status": the caller says which tick it is
+    for (std::string line; std::getline(lines, line);) out << indent << line.substr(std::min<std::size_t>(2, line.size())) << "\n";
+    if (rec.status == model::StepStatus::error) out << indent << error_text(m, rec.error) << "\n";
+  }
+}
+
+}  // namespace
+
+RobotTrace rebuild_robot_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
+                               kilobot::RobotLoop& loop) {
+  return rebuild_ticks<RobotTrace>(evidence, graph, loop);
+}
+
 void print_robot_trace(const RobotTrace& t, const kilobot::RobotLoop& loop, std::ostream& out) {
   const auto& m = loop.model();
   out << fmt::format("      initial: {}\n               {}\n", m.to_text(colony_part(loop, t.states.front())),
@@ -139,22 +167,130 @@ void print_robot_trace(const RobotTrace& t, const kilobot::RobotLoop& loop, std:
     }
     const auto& rec = t.ticks[i];
     out << fmt::format("      tick {}: {}\n", i + 1, loop.input_text(rec.input));
-    const Configuration before = colony_part(loop, t.states[i]), after = colony_part(loop, t.states[i + 1]);
-    if (rec.status == model::StepStatus::halted) {
-      out << "        the colony halts: no agent can act\n";
-    } else {
-      std::ostringstream step;
-      print_step_text(m, i + 1, rec.status, rec.choice, before, after, step);
-      std::istringstream lines(step.str());
-      for (std::string line; std::getline(lines, line);) out << "        " << line << "\n";
-      if (rec.status == model::StepStatus::error) out << "          " << error_text(m, rec.error) << "\n";
-    }
+    print_tick(loop, i + 1, rec, t.states[i], t.states[i + 1], "        ", out);
     out << fmt::format("        robot: {}\n", shows(loop, t.states[i + 1]));
-    if (t.loop_start && i + 1 == t.ticks.size() && !t.terminal_loop) {
+    if (t.loop_start && i + 1 == n && !t.terminal_loop) {
       out << fmt::format("      (back to the state after tick {}: the cycle repeats)\n", *t.loop_start);
     }
   }
   if (t.terminal_loop) out << "      (a terminal state: it stays so forever)\n";
+}
+
+std::optional<SwarmModels> swarm_models(const RunnableModel& base, const std::string& file, bool strict,
+                                        const kilobot::Scenario& scenario, std::ostream& err) {
+  SwarmModels out;
+  for (std::size_t r = 0; r < scenario.robots.size(); ++r) {
+    if (scenario.robots[r].leader) continue;
+    if (!base.uses_wildcards) {
+      out.models.push_back(base.compiled.get());
+      continue;
+    }
+    ExpansionOptions e;
+    e.robots = static_cast<std::uint32_t>(scenario.robots.size());
+    e.id = static_cast<std::uint32_t>(r);
+    e.wildcards = std::string(model::to_string(base.expansion.flavour));
+    e.robots_given = true;
+    auto m = read_runnable(file, strict, e, err);
+    if (!m) return std::nullopt;
+    out.models.push_back(m->compiled.get());
+    out.owned.push_back(std::move(m));
+  }
+  return out;
+}
+
+SwarmTrace rebuild_swarm_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
+                               kilobot::SwarmLoop& swarm) {
+  return rebuild_ticks<SwarmTrace>(evidence, graph, swarm);
+}
+
+namespace {
+
+std::vector<std::uint32_t> part(const kilobot::SwarmLoop& swarm, const std::vector<std::uint32_t>& state,
+                                std::size_t k) {
+  auto s = swarm.robot_state(state, k);
+  return {s.begin(), s.end()};
+}
+
+std::string heard_text(const kilobot::SwarmLoop& swarm, const kilobot::SwarmRecord& rec, std::size_t robot) {
+  std::string from;
+  for (auto l : rec.heard) {
+    if (swarm.scenario().links[l].to == robot) from += fmt::format("{}{}", from.empty() ? "" : ", ", swarm.scenario().links[l].from);
+  }
+  return from.empty() ? "hears nobody" : fmt::format("hears robot{} {}", from.find(',') == std::string::npos ? "" : "s", from);
+}
+
+}  // namespace
+
+void print_swarm_trace(const SwarmTrace& t, const kilobot::SwarmLoop& swarm, std::ostream& out) {
+  out << "      initial:\n";
+  for (std::size_t k = 0; k < swarm.follower_count(); ++k) {
+    const auto& loop = swarm.loop(k);
+    const auto s = part(swarm, t.states.front(), k);
+    out << fmt::format("        robot {}: {}; {}\n", swarm.robot_of(k), loop.model().to_text(colony_part(loop, s)),
+                       shows(loop, s));
+  }
+  const std::size_t n = t.ticks.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (n > 2 * kShownTicks && i == kShownTicks) {
+      out << fmt::format("      ... {} ticks not shown (every tick is in the trace of --trace-dir and --json) ...\n",
+                         n - 2 * kShownTicks);
+      i = n - kShownTicks - 1;
+      continue;
+    }
+    out << fmt::format("      tick {}:\n", i + 1);
+    for (std::size_t k = 0; k < swarm.follower_count(); ++k) {
+      const auto& loop = swarm.loop(k);
+      const auto& rec = t.ticks[i].ticks[k];
+      const auto before = part(swarm, t.states[i], k), after = part(swarm, t.states[i + 1], k);
+      out << fmt::format("        robot {} {}: {}\n", swarm.robot_of(k), heard_text(swarm, t.ticks[i], swarm.robot_of(k)),
+                         loop.input_text(rec.input));
+      print_tick(loop, i + 1, rec, before, after, "          ", out);
+      out << fmt::format("          now: {}\n", shows(loop, after));
+    }
+    if (t.loop_start && i + 1 == n && !t.terminal_loop) {
+      out << fmt::format("      (back to the state after tick {}: the cycle repeats)\n", *t.loop_start);
+    }
+  }
+  if (t.terminal_loop) out << "      (a terminal state: it stays so forever)\n";
+}
+
+nlohmann::json swarm_trace_json(const SwarmTrace& t, const kilobot::SwarmLoop& swarm, const RunnableModel& r,
+                                const std::string& file, model::Mode mode, const RobotSetup& setup,
+                                const std::string& what) {
+  nlohmann::json doc = trace_header(file, mode, r.expansion, r.uses_wildcards, *r.compiled);
+  doc["format"] = "xpmc-swarm-trace";
+  doc["profile"] = setup.profile_path.empty() ? nlohmann::json("kilobot") : nlohmann::json(setup.profile_path);
+  doc["scenario"] = setup.scenario_path;
+  doc["evidence"] = what;
+  doc["initial_state"] = swarm.state_text(t.states.front());
+  nlohmann::json steps = nlohmann::json::array();
+  for (std::size_t i = 0; i < t.ticks.size(); ++i) {
+    nlohmann::json robots = nlohmann::json::array();
+    for (std::size_t k = 0; k < swarm.follower_count(); ++k) {
+      const auto& loop = swarm.loop(k);
+      const auto& rec = t.ticks[i].ticks[k];
+      const auto after = part(swarm, t.states[i + 1], k);
+      nlohmann::json j = input_json(loop, rec.input);
+      j["robot"] = swarm.robot_of(k);
+      j["status"] = model::to_string(rec.status);
+      j["choices"] =
+          rec.status == model::StepStatus::halted ? nlohmann::json::array() : choices_json(loop.model(), rec.choice);
+      j["configuration"] = loop.model().to_text(colony_part(loop, after));
+      j["led"] = kilobot::to_string(static_cast<kilobot::Colour>(after[loop.led_word()]));
+      j["motion"] = kilobot::to_string(static_cast<kilobot::Motion>(after[loop.motion_word()]));
+      j["sent"] = flagged(loop, after, loop.sendable(), loop.sent_word(0));
+      robots.push_back(std::move(j));
+    }
+    nlohmann::json heard = nlohmann::json::array();
+    for (auto l : t.ticks[i].heard) heard.push_back({swarm.scenario().links[l].from, swarm.scenario().links[l].to});
+    steps.push_back({{"tick", i + 1}, {"heard", std::move(heard)}, {"robots", std::move(robots)},
+                     {"state", swarm.state_text(t.states[i + 1])}});
+  }
+  doc["steps"] = std::move(steps);
+  doc["result"] = swarm.error_state(t.states.back()) ? "error" : t.loop_start ? "lasso" : "path";
+  if (t.loop_start) doc["loop_start"] = *t.loop_start;
+  doc["final"] = swarm.state_text(t.states.back());
+  return doc;
 }
 
 nlohmann::json robot_trace_json(const RobotTrace& t, const kilobot::RobotLoop& loop, const RunnableModel& r,
@@ -211,6 +347,43 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
   auto runnable = read_runnable(file, strict, expansion, err);
   if (!runnable) return kExitBadInput;
   model::Diagnostics d;
+  if (trace.at("format") == "xpmc-swarm-trace") {
+    if (!setup->scenario.swarm()) throw std::runtime_error("a swarm trace needs the scenario of a swarm");
+    auto models = swarm_models(*runnable, file, strict, setup->scenario, err);
+    if (!models) return kExitBadInput;
+    kilobot::SwarmLoop swarm(models->models, setup->profile, *mode, setup->scenario, d);
+    if (d.has_errors()) {
+      err << model::render(d, *setup->scenario_file);
+      return kExitBadInput;
+    }
+    std::vector<std::uint32_t> current = swarm.initial();
+    if (swarm.state_text(current) != trace.at("initial_state").get<std::string>()) {
+      err << fmt::format("xpmc: error: {}: the initial state differs:\n  trace: {}\n  swarm: {}\n", trace_path,
+                         trace.at("initial_state").get<std::string>(), swarm.state_text(current));
+      return kExitBadInput;
+    }
+    std::uint64_t n = 0;
+    for (const auto& step : trace.at("steps")) {
+      ++n;
+      swarm.expand(current);
+      std::optional<std::size_t> hit;
+      for (std::size_t k = 0; k < swarm.successor_count() && !hit; ++k) {
+        if (swarm.state_text(swarm.successor(k)) == step.at("state").get<std::string>()) hit = k;
+      }
+      if (!hit) {
+        err << fmt::format("xpmc: error: {}: tick {} cannot happen: no way the links carry messages and no choice "
+                           "of the colonies leads from\n{}\nto the recorded\n{}\n",
+                           trace_path, n, swarm.state_text(current), step.at("state").get<std::string>());
+        return kExitBadInput;
+      }
+      const auto s = swarm.successor(*hit);
+      current.assign(s.begin(), s.end());
+    }
+    out << fmt::format("{}: replayed {} tick{} of the swarm of {}: every tick is allowed and gives the recorded "
+                       "state\n",
+                       trace_path, n, n == 1 ? "" : "s", file);
+    return swarm.error_state(current) ? kExitViolated : kExitHolds;
+  }
   kilobot::RobotLoop loop(*runnable->compiled, setup->profile, *mode, setup->scenario, d);
   if (d.has_errors()) {
     err << model::render(d, setup->scenario_file ? *setup->scenario_file : *runnable->source);

@@ -18,6 +18,7 @@
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/explore.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
+#include "xpmc/kilobot_abstraction/swarm.hpp"
 
 namespace xpmc::cli {
 
@@ -51,7 +52,30 @@ nlohmann::json robot_trace_json(const RobotTrace& trace, const kilobot::RobotLoo
                                 const std::string& file, model::Mode mode, const RobotSetup& setup,
                                 const std::string& what);
 
-/// Replays an `xpmc-robot-trace`: every tick must be one the loop allows
+/// The followers' colonies of a swarm scenario: the model itself for each,
+/// or, when it uses wildcards, the model expanded with the swarm's size and
+/// each follower's index as its id. Empty (reported on `err`) on an error.
+struct SwarmModels {
+  std::vector<std::unique_ptr<RunnableModel>> owned;
+  std::vector<const model::CompiledModel*> models;
+};
+std::optional<SwarmModels> swarm_models(const RunnableModel& base, const std::string& file, bool strict,
+                                        const kilobot::Scenario& scenario, std::ostream& err);
+
+struct SwarmTrace {
+  std::vector<std::vector<std::uint32_t>> states;
+  std::vector<kilobot::SwarmRecord> ticks;
+  std::optional<std::size_t> loop_start;
+  bool terminal_loop = false;
+};
+SwarmTrace rebuild_swarm_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
+                               kilobot::SwarmLoop& swarm);
+void print_swarm_trace(const SwarmTrace& trace, const kilobot::SwarmLoop& swarm, std::ostream& out);
+nlohmann::json swarm_trace_json(const SwarmTrace& trace, const kilobot::SwarmLoop& swarm, const RunnableModel& r,
+                                const std::string& file, model::Mode mode, const RobotSetup& setup,
+                                const std::string& what);
+
+/// Replays an `xpmc-robot-trace` or `xpmc-swarm-trace`: every tick must be one the loop allows
 /// (its inputs within the scenario, its choices applicable) and give the
 /// recorded state. Exit code as `xpmc simulate --replay`.
 int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_path, const std::string& file,

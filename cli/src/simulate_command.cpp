@@ -36,7 +36,7 @@ int replay(const SimulateOptions& options, std::ostream& out, std::ostream& err)
     return kExitBadInput;
   }
   try {
-    if (trace.value("format", "") == "xpmc-robot-trace") {
+    if (trace.value("format", "") == "xpmc-robot-trace" || trace.value("format", "") == "xpmc-swarm-trace") {
       return replay_robot_trace(trace, options.replay, options.file, options.strict, out, err);
     }
     if (trace.value("format", "") != "xpmc-trace") {

@@ -21,6 +21,7 @@
 #include "xpmc/explorer/explore.hpp"
 #include "xpmc/explorer/property.hpp"
 #include "xpmc/explorer/robot_system.hpp"
+#include "xpmc/explorer/swarm_system.hpp"
 
 namespace xpmc::cli {
 
@@ -262,15 +263,25 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   std::optional<RobotSetup> setup;
   std::unique_ptr<ex::TransitionSystem> system_ptr;
   ex::RobotSystem* robot_system = nullptr;
+  ex::SwarmSystem* swarm_system = nullptr;
+  std::optional<SwarmModels> followers;
   if (robot) {
     setup = read_robot_setup(options.profile, options.scenario, err);
     if (!setup) return kExitBadInput;
     model::Diagnostics d;
-    auto rs = std::make_unique<ex::RobotSystem>(m, setup->profile, *mode, setup->scenario, d);
+    if (setup->scenario.swarm()) {
+      followers = swarm_models(*runnable, options.file, options.strict, setup->scenario, err);
+      if (!followers) return kExitBadInput;
+      auto ss = std::make_unique<ex::SwarmSystem>(followers->models, setup->profile, *mode, setup->scenario, d);
+      swarm_system = ss.get();
+      system_ptr = std::move(ss);
+    } else {
+      auto rs = std::make_unique<ex::RobotSystem>(m, setup->profile, *mode, setup->scenario, d);
+      robot_system = rs.get();
+      system_ptr = std::move(rs);
+    }
     err << model::render(d, setup->scenario_file ? *setup->scenario_file : *runnable->source);
     if (d.has_errors()) return kExitBadInput;
-    robot_system = rs.get();
-    system_ptr = std::move(rs);
   } else {
     system_ptr = std::make_unique<ex::ColonySystem>(m, *mode);
   }
@@ -356,6 +367,10 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   model::Stepper stepper(m, *mode);
   // Evidence as a replayable trace and as text, for a colony or a robot.
   auto evidence_json = [&](const ex::Evidence& e) {
+    if (swarm_system) {
+      return swarm_trace_json(rebuild_swarm_trace(e, graph, swarm_system->swarm()), swarm_system->swarm(), *runnable,
+                              options.file, *mode, *setup, e.what);
+    }
     if (robot_system) {
       return robot_trace_json(rebuild_robot_trace(e, graph, robot_system->loop()), robot_system->loop(), *runnable,
                               options.file, *mode, *setup, e.what);
@@ -363,15 +378,18 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     return trace_json(rebuild(e, graph, stepper), *runnable, options.file, *mode, e.what);
   };
   auto evidence_text = [&](const ex::Evidence& e, std::ostream& o) {
-    if (robot_system) {
+    if (swarm_system) {
+      print_swarm_trace(rebuild_swarm_trace(e, graph, swarm_system->swarm()), swarm_system->swarm(), o);
+    } else if (robot_system) {
       print_robot_trace(rebuild_robot_trace(e, graph, robot_system->loop()), robot_system->loop(), o);
     } else {
       print_trace(rebuild(e, graph, stepper), m, o);
     }
   };
   auto evidence_steps = [&](const ex::Evidence& e) {
-    return robot_system ? rebuild_robot_trace(e, graph, robot_system->loop()).ticks.size()
-                        : rebuild(e, graph, stepper).steps.size();
+    return swarm_system   ? rebuild_swarm_trace(e, graph, swarm_system->swarm()).ticks.size()
+           : robot_system ? rebuild_robot_trace(e, graph, robot_system->loop()).ticks.size()
+                          : rebuild(e, graph, stepper).steps.size();
   };
   struct Finding {
     std::string kind, message;
@@ -441,10 +459,12 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     doc["search"] = options.search;
     doc["count_bound"] = options.count_bound;
     doc["robot"] = nullptr;
-    if (robot_system) {
+    if (robot) {
       doc["robot"] = {{"profile", options.profile.empty() ? std::string("kilobot") : options.profile},
                       {"scenario", options.scenario.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.scenario)},
-                      {"delivery", std::string(kilobot::to_string(robot_system->loop().profile().delivery))}};
+                      {"delivery", std::string(kilobot::to_string(
+                                       setup->scenario.delivery.value_or(setup->profile.delivery)))},
+                      {"swarm", swarm_system != nullptr}};
     }
     doc["expansion"] = trace_header(options.file, *mode, runnable->expansion, runnable->uses_wildcards, m)["expansion"];
     doc["exploration"] = {{"states", st.states},
@@ -507,12 +527,19 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
 
   out << fmt::format("verify {}: mode {}, {} search, count bound {}", options.file, options.mode, options.search,
                      options.count_bound);
-  if (robot_system) {
-    const auto& loop = robot_system->loop();
+  if (robot) {
+    const auto delivery = setup->scenario.delivery.value_or(setup->profile.delivery);
     out << fmt::format("\nrobot: its control loop under profile {} ({} delivery), {}; one transition per tick",
-                       setup->profile.name, kilobot::to_string(loop.profile().delivery),
+                       setup->profile.name, kilobot::to_string(delivery),
                        options.scenario.empty() ? std::string("free inputs")
                                                 : fmt::format("scenario {}", setup->scenario.name));
+    if (swarm_system) {
+      const auto& sw = swarm_system->swarm();
+      out << fmt::format("\nswarm: {} robots ({} followers running the colony), {} links, messages heard {}",
+                         sw.robot_count(), sw.follower_count(), setup->scenario.links.size(),
+                         setup->scenario.hearing == kilobot::Hearing::always ? "in every tick"
+                                                                             : "in any tick or not");
+    }
   }
   if (runnable->uses_wildcards) {
     out << fmt::format(", wildcards {} over robots 0..{} (own id {})", model::to_string(runnable->expansion.flavour),
@@ -554,7 +581,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
         evidence_text(e, out);
       } else {
         const std::size_t n = evidence_steps(e);
-        const char* unit = robot_system ? "tick" : "step";
+        const char* unit = robot ? "tick" : "step";
         out << fmt::format("    witness: {} ({} {}{})\n", e.what, n, unit, n == 1 ? "" : "s");
       }
       const auto path = write_trace(evidence_json(e), p.name.empty() ? p.text : p.name);

@@ -76,17 +76,24 @@ class Quiet final : public Term {
 RobotSystem::RobotSystem(const model::CompiledModel& model, const kilobot::Profile& profile, model::Mode mode)
     : loop_(model, profile, mode),
       probe_(std::make_unique<kilobot::RobotLoop>(model, profile, mode)),
-      colony_(model, mode, injections_of(loop_)) {}
+      colony_(std::make_unique<ColonySystem>(model, mode, injections_of(loop_))) {}
 
 RobotSystem::RobotSystem(const model::CompiledModel& model, const kilobot::Profile& profile, model::Mode mode,
                          const kilobot::Scenario& scenario, model::Diagnostics& diagnostics)
-    : loop_(model, profile, mode, scenario, diagnostics), colony_(model, mode, injections_of(loop_)) {
+    : loop_(model, profile, mode, scenario, diagnostics),
+      colony_(std::make_unique<ColonySystem>(model, mode, injections_of(loop_))) {
   model::Diagnostics again;  // the same problems, already reported
   probe_ = std::make_unique<kilobot::RobotLoop>(model, profile, mode, scenario, again);
 }
 
+void RobotSystem::add_arriving(model::ObjectId object) {
+  loop_.add_arriving(object);
+  probe_->add_arriving(object);
+  colony_ = std::make_unique<ColonySystem>(loop_.model(), colony_->mode(), injections_of(loop_));
+}
+
 std::vector<WordDomain> RobotSystem::domains() const {
-  std::vector<WordDomain> d = colony_.domains();
+  std::vector<WordDomain> d = colony_->domains();
   const std::uint32_t base = loop_.model().word_count();
   d.resize(loop_.word_count());
   const auto max = loop_.extra_word_maxima();
@@ -95,7 +102,7 @@ std::vector<WordDomain> RobotSystem::domains() const {
 }
 
 std::string RobotSystem::word_text(std::uint32_t word) const {
-  if (word < loop_.model().word_count()) return colony_.word_text(word);
+  if (word < loop_.model().word_count()) return colony_->word_text(word);
   if (word == loop_.led_word()) return "the LED";
   if (word == loop_.motion_word()) return "the motion";
   if (word == loop_.halted_word()) return "the robot's halted flag";
@@ -139,7 +146,7 @@ std::unique_ptr<Term> RobotSystem::resolve(const Expr& atom, model::Diagnostics&
     }
     return std::make_unique<Word>(std::move(words));
   }
-  return colony_.resolve(atom, diagnostics);
+  return colony_->resolve(atom, diagnostics);
 }
 
 }  // namespace xpmc::explorer

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -228,9 +229,25 @@ std::vector<std::uint32_t> RobotLoop::initial() const {
 std::uint32_t RobotLoop::mask_of(const TickInput& input) const {
   std::uint32_t mask = 0;
   for (ObjectId o : input.received) {
-    mask |= 1u << (std::find(receivable_.begin(), receivable_.end(), o) - receivable_.begin());
+    auto it = std::find(receivable_.begin(), receivable_.end(), o);
+    if (it != receivable_.end()) mask |= 1u << (it - receivable_.begin());
   }
   return mask;
+}
+
+std::vector<ObjectId> RobotLoop::objects_of(std::uint32_t mask) const {
+  std::vector<ObjectId> out;
+  for (std::size_t i = 0; i < receivable_.size(); ++i) {
+    if ((mask >> i) & 1) out.push_back(receivable_[i]);
+  }
+  return out;
+}
+
+void RobotLoop::add_arriving(ObjectId object) {
+  for (const auto& i : injections_) {
+    if (i.agent == Injection::kMessage && i.object == object) return;
+  }
+  injections_.push_back({Injection::kMessage, object});
 }
 
 // One tick for one input (semantics.md section 7, steps 1 to 5); `memory`
@@ -324,8 +341,9 @@ void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& inpu
 // a sequence tick's answers; unless `answers_free`, a request answered
 // before gets its last answer again (a slow environment while the robot is
 // busy).
-void RobotLoop::inputs(std::span<const std::uint32_t> state, std::uint32_t mask, const SequenceTick* fixed,
-                       bool answers_free, std::span<const std::uint32_t> memory_now, Out out) {
+void RobotLoop::inputs(std::span<const std::uint32_t> state, const std::vector<ObjectId>& received,
+                       const SequenceTick* fixed, bool answers_free, std::span<const std::uint32_t> memory_now,
+                       Out out) {
   std::vector<std::size_t> asked;  // indices into answerable_ of the requests held now
   std::vector<std::vector<ObjectId>> options;
   for (std::size_t i = 0; i < answerable_.size(); ++i) {
@@ -348,9 +366,8 @@ void RobotLoop::inputs(std::span<const std::uint32_t> state, std::uint32_t mask,
     options.push_back(std::move(opts));
   }
   TickInput input;
-  for (std::size_t i = 0; i < receivable_.size(); ++i) {
-    if ((mask >> i) & 1) input.received.push_back(receivable_[i]);
-  }
+  input.received = received;
+  const bool any = !received.empty();
   // the scenario's memory after this tick, but the last answers
   std::vector<std::uint32_t> memory(memory_now.begin(), memory_now.end());
   const std::uint32_t first = sent_word(0) + static_cast<std::uint32_t>(sendable_.size());
@@ -361,7 +378,7 @@ void RobotLoop::inputs(std::span<const std::uint32_t> state, std::uint32_t mask,
   if (window_word_ != kNoWord) {
     std::uint32_t& window = memory[window_word_ - first];
     const std::uint32_t keep = scenario_.rate->per > 1 ? (1u << (scenario_.rate->per - 1)) - 1 : 0;
-    window = ((window << 1) | (mask != 0 ? 1u : 0u)) & keep;
+    window = ((window << 1) | (any ? 1u : 0u)) & keep;
   }
   std::vector<std::size_t> pick(asked.size(), 0);
   for (;;) {
@@ -391,7 +408,7 @@ model::StepStatus RobotLoop::expand(std::span<const std::uint32_t> state) {
   const Out out{&successors_, &records_};
   const std::uint32_t pos = sequence_word_ != kNoWord ? state[sequence_word_] : 0;
   if (pos < sequence_.size()) {
-    inputs(state, sequence_[pos].mask, &sequence_[pos], true, memory, out);
+    inputs(state, objects_of(sequence_[pos].mask), &sequence_[pos], true, memory, out);
     return model::StepStatus::finished;
   }
   const bool silent = !sequence_.empty() && scenario_.after == AfterSequence::silent;
@@ -400,10 +417,32 @@ model::StepStatus RobotLoop::expand(std::span<const std::uint32_t> state) {
     may_arrive = static_cast<std::uint32_t>(std::popcount(state[window_word_])) < scenario_.rate->at_most;
   }
   const bool calm = !scenario_.slow || quiet(state);
+  bool nothing_done = false;
   for (std::uint32_t mask : silent ? std::vector<std::uint32_t>{0} : message_masks_) {
-    if (mask != 0 && !(may_arrive && calm)) continue;
-    inputs(state, mask, nullptr, calm, memory, out);
+    if (mask != 0 && !(may_arrive && calm)) mask = 0;  // nothing may arrive now
+    if (mask == 0 && std::exchange(nothing_done, true)) continue;
+    inputs(state, objects_of(mask), nullptr, calm, memory, out);
   }
+  return model::StepStatus::finished;
+}
+
+bool RobotLoop::may_hear(std::span<const std::uint32_t> state) {
+  if (window_word_ != kNoWord &&
+      static_cast<std::uint32_t>(std::popcount(state[window_word_])) >= scenario_.rate->at_most) {
+    return false;
+  }
+  return !scenario_.slow || quiet(state);
+}
+
+model::StepStatus RobotLoop::expand_heard(std::span<const std::uint32_t> state, const std::vector<ObjectId>& heard) {
+  successors_.clear();
+  records_.clear();
+  if (error_state(state)) return model::StepStatus::error;
+  if (state[halted_word()] != 0) return model::StepStatus::halted;
+  const std::uint32_t first = sent_word(0) + static_cast<std::uint32_t>(sendable_.size());
+  const std::span<const std::uint32_t> memory(state.begin() + first, state.begin() + words_);
+  const bool calm = !scenario_.slow || quiet(state);
+  inputs(state, may_hear(state) ? heard : std::vector<ObjectId>{}, nullptr, calm, memory, {&successors_, &records_});
   return model::StepStatus::finished;
 }
 
@@ -413,7 +452,7 @@ bool RobotLoop::quiet(std::span<const std::uint32_t> state) {
   quiet_states_.clear();
   quiet_records_.clear();
   const std::uint32_t first = sent_word(0) + static_cast<std::uint32_t>(sendable_.size());
-  inputs(state, 0, nullptr, false, std::span<const std::uint32_t>(state.begin() + first, state.begin() + words_),
+  inputs(state, {}, nullptr, false, std::span<const std::uint32_t>(state.begin() + first, state.begin() + words_),
          Out{&quiet_states_, &quiet_records_});
   for (const auto& s : quiet_states_) {
     for (std::uint32_t w = 0; w < first; ++w) {

@@ -77,15 +77,30 @@ class ScenarioReader : TomlReader {
         }
       } else if (k == "tick") {
         read_ticks(value, s);
+      } else if (k == "robot") {
+        read_robots(value, s);
+      } else if (k == "links" || k == "movable_links") {
+        read_links(value, s, k == "movable_links");
+      } else if (k == "hearing") {
+        if (auto v = string_value(value, k)) {
+          if (*v == "sometimes") {
+            s.hearing = Hearing::sometimes;
+          } else if (*v == "always") {
+            s.hearing = Hearing::always;
+          } else {
+            error(&value, fmt::format("'hearing' is \"sometimes\" or \"always\", not \"{}\"", *v));
+          }
+        }
       } else {
         error(&value, fmt::format("unknown key '{}' (a scenario has name, messages, rate, slow, delivery, then, "
-                                  "[answers] and [[tick]])",
+                                  "hearing, links, movable_links, [answers], [[tick]] and [[robot]])",
                                   k));
       }
     }
     if (s.after != AfterSequence::free && s.sequence.empty()) {
       error(t.get("then"), "'then' needs a sequence: give the ticks as [[tick]] tables");
     }
+    check_swarm(t, s);
     if (d_.has_errors()) return std::nullopt;
     return s;
   }
@@ -135,6 +150,104 @@ class ScenarioReader : TomlReader {
       ok = false;
     }
     if (ok) s.rate = r;
+  }
+
+  // [[robot]] tables: role = "follower" | "leader"; a leader's sends and led.
+  void read_robots(const toml::node& value, Scenario& s) {
+    const toml::array* list = value.as_array();
+    if (!list || !list->is_array_of_tables()) {
+      error(&value, "'robot' must be an array of tables: write each as [[robot]]");
+      return;
+    }
+    for (const auto& item : *list) {
+      const toml::table& t = *item.as_table();
+      SwarmRobot r;
+      r.where = at(item.source().begin);
+      const toml::node* role = t.get("role");
+      const auto role_text = role ? role->value<std::string>() : std::nullopt;
+      if (!role_text || (*role_text != "follower" && *role_text != "leader")) {
+        error(role ? role : &item, "each [[robot]] needs role = \"follower\" (runs the colony) or \"leader\"");
+        continue;
+      }
+      r.leader = *role_text == "leader";
+      for (const auto& [key, v] : t) {
+        if (key.str() == "role") continue;
+        if (key.str() == "sends" && r.leader) {
+          if (auto set = object_set(v, "'sends'")) r.sends = std::move(*set);
+        } else if (key.str() == "led" && r.leader) {
+          auto c = v.value<std::string>();
+          auto colour = c ? parse_colour(*c) : std::nullopt;
+          if (!colour) {
+            error(&v, "'led' is one of off, red, green, blue, white");
+          } else {
+            r.led = *colour;
+          }
+        } else {
+          error(&v, fmt::format("unknown key '{}' in a {} [[robot]] ({})", key.str(), *role_text,
+                                r.leader ? "role, sends, led" : "role"));
+        }
+      }
+      s.robots.push_back(std::move(r));
+    }
+  }
+
+  // links = [[FROM, TO], ...]: TO hears FROM.
+  void read_links(const toml::node& value, Scenario& s, bool movable) {
+    const toml::array* list = value.as_array();
+    if (!list) {
+      error(&value, "links are an array of [FROM, TO] pairs of robot indices: TO hears FROM");
+      return;
+    }
+    for (const auto& item : *list) {
+      const toml::array* pair = item.as_array();
+      if (!pair || pair->size() != 2 || !pair->get(0)->value_exact<std::int64_t>() ||
+          !pair->get(1)->value_exact<std::int64_t>()) {
+        error(&item, "a link is a pair [FROM, TO] of robot indices");
+        continue;
+      }
+      Link l;
+      const auto from = *pair->get(0)->value_exact<std::int64_t>(), to = *pair->get(1)->value_exact<std::int64_t>();
+      if (from < 0 || to < 0 || from > 255 || to > 255) {
+        error(&item, "robot indices run from 0 to 255");
+        continue;
+      }
+      l.from = static_cast<std::uint32_t>(from);
+      l.to = static_cast<std::uint32_t>(to);
+      l.movable = movable;
+      l.where = at(item.source().begin);
+      s.links.push_back(l);
+    }
+  }
+
+  void check_swarm(const toml::table& t, const Scenario& s) {
+    if (s.robots.empty()) {
+      if (!s.links.empty()) error(t.get("links") ? t.get("links") : t.get("movable_links"), "links need [[robot]]s");
+      return;
+    }
+    for (const char* key : {"messages", "tick", "then"}) {
+      if (t.get(key)) {
+        error(t.get(key), fmt::format("'{}' is for one robot; in a swarm, messages come from the links", key));
+      }
+    }
+    if (std::none_of(s.robots.begin(), s.robots.end(), [](const SwarmRobot& r) { return !r.leader; })) {
+      error(t.get("robot"), "a swarm needs at least one follower");
+    }
+    for (std::size_t i = 0; i < s.links.size(); ++i) {
+      const Link& l = s.links[i];
+      if (l.from >= s.robots.size() || l.to >= s.robots.size()) {
+        d_.error(code_, l.where,
+                 fmt::format("link [{}, {}] names a robot past the last one ({})", l.from, l.to, s.robots.size() - 1));
+      } else if (l.from == l.to) {
+        d_.error(code_, l.where, fmt::format("robot {} cannot hear itself", l.from));
+      } else if (s.robots[l.to].leader) {
+        d_.error(code_, l.where, fmt::format("robot {} is a leader: it listens to nobody", l.to));
+      }
+      for (std::size_t j = 0; j < i; ++j) {
+        if (s.links[j].from == l.from && s.links[j].to == l.to) {
+          d_.error(code_, l.where, fmt::format("link [{}, {}] is given twice", l.from, l.to));
+        }
+      }
+    }
   }
 
   void read_ticks(const toml::node& value, Scenario& s) {

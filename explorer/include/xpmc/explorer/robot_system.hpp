@@ -27,7 +27,10 @@ class RobotSystem final : public TransitionSystem {
 
   const kilobot::RobotLoop& loop() const noexcept { return loop_; }
   kilobot::RobotLoop& loop() noexcept { return loop_; }
-  const ColonySystem& colony() const noexcept { return colony_; }
+  const ColonySystem& colony() const noexcept { return *colony_; }
+  /// A message object neighbours may send although no `<I=>` rule takes
+  /// it (a robot in a swarm): it lands in in_global_env all the same.
+  void add_arriving(model::ObjectId object);
 
   std::uint32_t word_count() const override { return loop_.word_count(); }
   std::vector<WordDomain> domains() const override;
@@ -43,7 +46,7 @@ class RobotSystem final : public TransitionSystem {
  private:
   kilobot::RobotLoop loop_;
   std::unique_ptr<kilobot::RobotLoop> probe_;  // evaluates `quiet` without touching loop_'s successors
-  ColonySystem colony_;  // the colony's domains (with what the loop brings in) and atoms
+  std::unique_ptr<ColonySystem> colony_;  // the colony's domains (with what the loop brings in) and atoms
 };
 
 }  // namespace xpmc::explorer

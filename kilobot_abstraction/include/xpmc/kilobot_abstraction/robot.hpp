@@ -32,7 +32,7 @@ struct Injection {
 /// The inputs of one tick: which message objects arrived and what each
 /// input agent's request was answered with.
 struct TickInput {
-  std::vector<model::ObjectId> received;                           // each arrived once
+  std::vector<model::ObjectId> received;                           // once per message that carried it
   std::vector<std::pair<std::uint32_t, model::ObjectId>> answers;  // (agent, response)
 };
 
@@ -100,6 +100,17 @@ class RobotLoop {
   /// state (motors stopped, LED red). Successors are distinct; each keeps
   /// the first input and choice that led to it.
   model::StepStatus expand(std::span<const std::uint32_t> state);
+  /// The same for a robot in a swarm: `heard` (a multiset of objects, one
+  /// per message that carried it) arrives instead of the scenario's message
+  /// sets and sequence; the sensor answers, the rate limit and the slow
+  /// environment still apply (see may_hear).
+  model::StepStatus expand_heard(std::span<const std::uint32_t> state, const std::vector<model::ObjectId>& heard);
+  /// Whether messages may arrive this tick (the rate limit and a slow
+  /// environment allow it).
+  bool may_hear(std::span<const std::uint32_t> state);
+  /// An object that neighbours may send although no `<I=>` rule takes it:
+  /// it still lands in in_global_env (for the explorer's domain analysis).
+  void add_arriving(model::ObjectId object);
   std::size_t successor_count() const noexcept { return successors_.size(); }
   std::span<const std::uint32_t> successor(std::size_t i) const noexcept { return successors_[i]; }
   const TickRecord& successor_record(std::size_t i) const noexcept { return records_[i]; }
@@ -133,8 +144,9 @@ class RobotLoop {
   void resolve(const Scenario& scenario, model::Diagnostics& d);
   void tick(std::span<const std::uint32_t> state, const TickInput& input, std::span<const std::uint32_t> memory,
             Out out);
-  void inputs(std::span<const std::uint32_t> state, std::uint32_t mask, const SequenceTick* fixed, bool answers_free,
-              std::span<const std::uint32_t> memory, Out out);
+  void inputs(std::span<const std::uint32_t> state, const std::vector<model::ObjectId>& received,
+              const SequenceTick* fixed, bool answers_free, std::span<const std::uint32_t> memory, Out out);
+  std::vector<model::ObjectId> objects_of(std::uint32_t mask) const;
   std::uint32_t mask_of(const TickInput& input) const;
 
   const model::CompiledModel& model_;

@@ -39,6 +39,33 @@ struct TickSpec {
 /// scenario), the sequence again from its start, or no message any more.
 enum class AfterSequence : std::uint8_t { free, repeat, silent };
 
+/// A robot of a swarm: a follower runs the colony (with its index as its
+/// `%id`); a leader runs nothing and broadcasts `sends` forever.
+struct SwarmRobot {
+  bool leader = false;
+  std::vector<std::string> sends;
+  Colour led = Colour::off;
+  model::SourceRange where;
+  friend bool operator==(const SwarmRobot& a, const SwarmRobot& b) {
+    return a.leader == b.leader && a.sends == b.sends && a.led == b.led;
+  }
+};
+
+/// `to` hears `from`. A movable link may drop, and come back, in a tick
+/// in which either end moves (its motion is not stop).
+struct Link {
+  std::uint32_t from = 0, to = 0;
+  bool movable = false;
+  model::SourceRange where;
+  friend bool operator==(const Link& a, const Link& b) {
+    return a.from == b.from && a.to == b.to && a.movable == b.movable;
+  }
+};
+
+/// Whether a message on a link arrives in a tick: maybe (robots send about
+/// twice a second, the loop runs far more often) or in every tick.
+enum class Hearing : std::uint8_t { sometimes, always };
+
 struct Scenario {
   std::string name;
   /// The sets of objects that may arrive in one (free) tick; none given:
@@ -53,10 +80,17 @@ struct Scenario {
   /// quiet (a tick without messages would change nothing).
   bool slow = false;
   std::optional<Delivery> delivery;  // replaces the profile's
+  /// A swarm: its robots (robot i has id i) and who hears whom. Empty: one
+  /// robot, whose messages come from `message_sets` / `sequence`.
+  std::vector<SwarmRobot> robots;
+  std::vector<Link> links;
+  Hearing hearing = Hearing::sometimes;
   model::SourceRange where_messages, where_answers;
+  bool swarm() const noexcept { return !robots.empty(); }
   friend bool operator==(const Scenario& a, const Scenario& b) {
     return a.name == b.name && a.message_sets == b.message_sets && a.sequence == b.sequence && a.after == b.after &&
-           a.answers == b.answers && a.rate == b.rate && a.slow == b.slow && a.delivery == b.delivery;
+           a.answers == b.answers && a.rate == b.rate && a.slow == b.slow && a.delivery == b.delivery &&
+           a.robots == b.robots && a.links == b.links && a.hearing == b.hearing;
   }
 };
 
