@@ -1,0 +1,269 @@
+// `xpmc verify --robot` and `--scenario` through the library entry point:
+// the robot's and the swarm's verdicts and exit codes, located errors in
+// scenario and profile files, the JSON report, and every trace written
+// replaying through `xpmc simulate --replay` (and a tampered one refused).
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "exit_codes.hpp"
+#include "simulate_command.hpp"
+#include "verify_command.hpp"
+
+namespace {
+
+using xpmc::cli::SimulateOptions;
+using xpmc::cli::VerifyOptions;
+
+struct Outcome {
+  int code;
+  std::string out, err;
+};
+
+Outcome verify(VerifyOptions options) {
+  options.no_progress = true;
+  std::ostringstream out, err;
+  const int code = xpmc::cli::run_verify(options, out, err);
+  return {code, out.str(), err.str()};
+}
+
+Outcome replay(const std::string& model, const std::string& trace) {
+  SimulateOptions o;
+  o.file = model;
+  o.replay = trace;
+  std::ostringstream out, err;
+  const int code = xpmc::cli::run_simulate(o, out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::filesystem::path temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("xpmc_verify_robot_test_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string write(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+bool contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
+
+// command takes what arrived when idle (checking rules: R or nothing, G or
+// nothing, so it never halts), drops R and G together, makes c_R and the
+// message M_R from R alone, and hands both on through env: led_rgb shows
+// c_R, sender puts M_R and END into out_global_env. A message keeps
+// command busy 3 ticks, so at most one message in 4 ticks never piles up.
+const char* const kFollower = R"(pswarm = {
+    global_env = {};
+    in_global_env = {};
+    out_global_env = {};
+    C = {r};
+    r = {
+        A = {R, G, c_R, c_G, M_R, M_G, END};
+        e = e;
+        f = f;
+        n = 2;
+        env = {};
+        B = {command, sender, led_rgb};
+        command = ({e, e};
+            < e<I=>R/e->e, e<I=>G/e->e >,
+            < R->e, G->e >,
+            < R->c_R, e->M_R >,
+            < G->c_G, e->M_G >,
+            < c_R<->e, M_R<->e >,
+            < c_G<->e, M_G<->e >);
+        sender = ({e, e};
+            < e<->M_R, e->END >,
+            < e<->M_G, e->END >,
+            < M_R<=O>e, END<=O>e >,
+            < M_G<=O>e, END<=O>e >);
+        led_rgb = ({e, e};
+            < e<->c_R, e->e >,
+            < e<->c_G, e->e >,
+            < c_R->e, e->e >,
+            < c_G->e, e->e >);
+    };
+}
+)";
+
+TEST(VerifyRobot, VerdictsAndEveryTraceReplays) {
+  const auto dir = temp_dir("robot");
+  const auto model = write(dir, "follower.lulu", kFollower);
+  const auto scenario = write(dir, "red.toml",
+                              "name = \"only red, one message in 4 ticks\"\n"
+                              "messages = [[], [\"R\"]]\n"
+                              "rate = { at_most = 1, per = 4 }\n");
+
+  VerifyOptions o;
+  o.file = model;
+  o.scenario = scenario;
+  o.properties = {"no_error; deadlock_free; AG EF quiet; counts_fit(255); reachable led == red; invariant led != green;"
+                  "reachable sent(M_R); invariant !recv(G); invariant in_global_env[*] <= 1;"
+                  "latency recv(R) ~> led == red; reachable motion == straight"};
+  o.trace_dir = (dir / "traces").string();
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "robot: its control loop under profile kilobot")) << r.out;
+  EXPECT_TRUE(contains(r.out, "scenario only red, one message in 4 ticks")) << r.out;
+  EXPECT_TRUE(contains(r.out, "holds         reachable led == red")) << r.out;
+  EXPECT_TRUE(contains(r.out, "holds         invariant !recv(G)")) << r.out;
+  EXPECT_TRUE(contains(r.out, "holds         invariant in_global_env[*] <= 1")) << r.out;
+  EXPECT_TRUE(contains(r.out, "explored 14 states and 20 transitions to depth 9: complete")) << r.out;
+  // receiving R: taken in the same tick, R -> c_R, c_R to env, led_rgb takes it
+  EXPECT_TRUE(contains(r.out, "holds         latency recv(R) ~> led == red\n    min 0 max 3 steps over 4 P-states")) << r.out;
+  // the colony has no motion agent: the motors never leave stop
+  EXPECT_TRUE(contains(r.out, "VIOLATED      reachable motion == straight")) << r.out;
+  std::size_t traces = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.trace_dir)) {
+    ++traces;
+    const auto rr = replay(model, entry.path().string());
+    EXPECT_EQ(rr.code, xpmc::cli::kExitHolds) << entry.path() << "\n" << rr.err;
+    EXPECT_TRUE(contains(rr.out, "in its control loop: every tick is allowed")) << rr.out;
+  }
+  EXPECT_GE(traces, 3u);
+}
+
+TEST(VerifyRobot, TamperedTraceIsRefused) {
+  const auto dir = temp_dir("tamper");
+  const auto model = write(dir, "follower.lulu", kFollower);
+  VerifyOptions o;
+  o.file = model;
+  o.robot = true;
+  o.count_bound = 3;  // free inputs pile up in in_global_env
+  o.properties = {"reachable led == green"};
+  o.trace_dir = (dir / "traces").string();
+  ASSERT_EQ(verify(o).code, xpmc::cli::kExitHolds);  // a witness holds whatever lies past the bound
+  auto path = std::filesystem::directory_iterator(o.trace_dir)->path();
+  nlohmann::json t;
+  std::ifstream(path) >> t;
+  ASSERT_EQ(t["format"], "xpmc-robot-trace");
+  ASSERT_GE(t["steps"].size(), 2u);
+  // the trace now says another colour arrived in the first tick: allowed
+  // (free inputs), but it does not lead to the recorded state
+  const bool was_g = t["steps"][0]["received"] == nlohmann::json::array({"G"});
+  t["steps"][0]["received"] = nlohmann::json::array({was_g ? "R" : "G"});
+  std::ofstream(path) << t.dump(2);
+  const auto rr = replay(model, path.string());
+  EXPECT_EQ(rr.code, xpmc::cli::kExitBadInput) << rr.out;
+  EXPECT_TRUE(contains(rr.err, "tick 1")) << rr.err;
+}
+
+TEST(VerifyRobot, JsonReportNamesTheRobotAndItsTraces) {
+  const auto dir = temp_dir("json");
+  const auto model = write(dir, "follower.lulu", kFollower);
+  VerifyOptions o;
+  o.file = model;
+  o.scenario = write(dir, "r4.toml", "messages = [[], [\"R\"], [\"G\"]]\nrate = { at_most = 1, per = 4 }\n");
+  o.json = true;
+  o.properties = {"latency recv(R) ~> led == red; reachable led == green"};
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitHolds) << r.out << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["robot"]["profile"], "kilobot");
+  EXPECT_EQ(doc["robot"]["scenario"], o.scenario);
+  EXPECT_EQ(doc["robot"]["delivery"], "every-reception");
+  EXPECT_EQ(doc["robot"]["swarm"], false);
+  ASSERT_EQ(doc["properties"].size(), 2u);
+  const auto& p = doc["properties"][0];
+  EXPECT_EQ(p["verdict"], "holds") << p.dump(2);
+  // 0: a red robot hears R again; 3: a green one hears R (taken, c_R made,
+  // c_R to env, taken by led_rgb), and no G can come within 4 ticks
+  EXPECT_EQ(p["latency"]["min"], 0);
+  EXPECT_EQ(p["latency"]["max"], 3);
+  const auto& w = doc["properties"][1];
+  ASSERT_EQ(w["evidence"].size(), 1u);
+  const auto& t = w["evidence"][0]["trace"];
+  EXPECT_EQ(t["format"], "xpmc-robot-trace");
+  ASSERT_EQ(t["steps"].size(), 4u);
+  EXPECT_EQ(t["steps"][0]["received"], nlohmann::json::array({"G"}));
+  EXPECT_EQ(t["steps"].back()["led"], "green");
+}
+
+TEST(VerifyRobot, SwarmVerdictsAndTraces) {
+  const auto dir = temp_dir("swarm");
+  const auto model = write(dir, "follower.lulu", kFollower);
+  const auto scenario = write(dir, "swarm.toml",
+                              "name = \"two leaders, two followers\"\n"
+                              "hearing = \"always\"\n"
+                              "links = [[0, 2], [1, 3], [2, 3]]\n"
+                              "[[robot]]\nrole = \"leader\"\nsends = [\"R\"]\nled = \"red\"\n"
+                              "[[robot]]\nrole = \"leader\"\nsends = [\"G\"]\nled = \"green\"\n"
+                              "[[robot]]\nrole = \"follower\"\n"
+                              "[[robot]]\nrole = \"follower\"\n");
+  VerifyOptions o;
+  o.file = model;
+  o.scenario = scenario;
+  o.count_bound = 4;
+  o.properties = {"reachable robot[2].led == red; invariant robot[2].led != green;"
+                  "reachable robot[3].led == green && robot[2].led == red; invariant robot[0].led == red"};
+  o.trace_dir = (dir / "traces").string();
+  const auto r = verify(o);
+  EXPECT_TRUE(contains(r.out, "swarm: 4 robots (2 followers running the colony), 3 links, messages heard in every "
+                              "tick"))
+      << r.out;
+  EXPECT_TRUE(contains(r.out, "holds         reachable robot[2].led == red")) << r.out;
+  EXPECT_TRUE(contains(r.out, "holds         reachable robot[3].led == green && robot[2].led == red")) << r.out;
+  std::size_t traces = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.trace_dir)) {
+    ++traces;
+    const auto rr = replay(model, entry.path().string());
+    EXPECT_EQ(rr.code, xpmc::cli::kExitHolds) << entry.path() << "\n" << rr.err;
+    EXPECT_TRUE(contains(rr.out, "of the swarm of")) << rr.out;
+  }
+  EXPECT_GE(traces, 2u);
+
+  VerifyOptions bad = o;
+  bad.trace_dir.clear();
+  bad.properties = {"reachable led == red"};
+  const auto b = verify(bad);
+  EXPECT_EQ(b.code, xpmc::cli::kExitBadInput);
+  EXPECT_TRUE(contains(b.err, "in a swarm, name the robot")) << b.err;
+}
+
+TEST(VerifyRobot, BadScenarioAndProfileFilesAreLocatedErrors) {
+  const auto dir = temp_dir("bad");
+  const auto model = write(dir, "follower.lulu", kFollower);
+  struct Case {
+    std::string scenario, where, code;
+  };
+  const Case cases[] = {
+      {"messages = [[\"R\"]]\nspeed = 3\n", "bad.toml:2:9", "scenario-value"},
+      {"messages = [[\"R\"], [\"X\"]]\n", "bad.toml:1:12", "scenario-object"},
+      {"rate = { at_most = 5, per = 2 }\n", "bad.toml:1:8", "scenario-value"},
+      {"messages = [[\"R\"\n", "bad.toml:1:", "scenario-syntax"},
+      {"links = [[0, 1]]\n[[robot]]\nrole = \"leader\"\nsends = [\"R\"]\n[[robot]]\nrole = \"follower\"\n"
+       "[[robot]]\nrole = \"boss\"\n",
+       "bad.toml:8:8", "scenario-value"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.scenario);
+    VerifyOptions o;
+    o.file = model;
+    o.scenario = write(dir, "bad.toml", c.scenario);
+    const auto r = verify(o);
+    EXPECT_EQ(r.code, xpmc::cli::kExitBadInput) << r.out;
+    EXPECT_TRUE(contains(r.err, c.where)) << r.err;
+    EXPECT_TRUE(contains(r.err, c.code)) << r.err;
+  }
+  // An object that travels needs an id below the profile's message limit.
+  VerifyOptions o;
+  o.file = model;
+  o.profile = write(dir, "tight.toml", "message_id_limit = 2\n");
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitBadInput) << r.out;
+  EXPECT_TRUE(contains(r.err, "message-id-limit")) << r.err;
+  EXPECT_TRUE(contains(r.err, "'G' arrives in messages")) << r.err;
+  // a missing scenario file
+  o.profile.clear();
+  o.scenario = (dir / "missing.toml").string();
+  EXPECT_EQ(verify(o).code, xpmc::cli::kExitBadInput);
+}
+
+}  // namespace
