@@ -47,7 +47,7 @@ def xpmc_run(xpmc, model, memory_mb, timeout):
     if p.returncode not in (0, 1, 3):
         sys.exit(f"xpmc failed on {model}:\n{p.stderr}")
     doc = json.loads(p.stdout)
-    e = doc["exploration"]
+    e = doc["runs"][0]["exploration"]
     return {
         "states": e["states"], "complete": e["complete"], "limit": e["limit"],
         "seconds": e["seconds"], "wall": wall,

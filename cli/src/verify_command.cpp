@@ -58,7 +58,7 @@ std::size_t peak_rss_bytes() {
 
 // One property source: a file, a --property text, or the defaults.
 struct PropertySource {
-  std::unique_ptr<model::SourceFile> file;
+  const model::SourceFile* file = nullptr;
   std::vector<ex::Property> properties;
   std::unique_ptr<ex::PropertyChecker> checker;
 };
@@ -241,6 +241,53 @@ CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
   return cmd;
 }
 
+namespace {
+
+// Where properties are checked: the colony alone, or the robot in its
+// loop with a profile and a scenario (one robot or a swarm).
+struct Context {
+  bool robot = false;
+  std::string profile;   // path, empty: built-in
+  std::string scenario;  // path, empty: free inputs
+  friend bool operator==(const Context&, const Context&) = default;
+};
+
+// Directive lines of a property file (`%robot`, `%scenario PATH`,
+// `%colony`): recorded with their line and blanked out, so that the
+// parser sees the properties at their own lines and columns.
+struct Directive {
+  std::uint32_t line;
+  Context context;
+};
+
+bool read_directives(std::string& text, const std::string& file, const Context& base, std::vector<Directive>& out,
+                     std::ostream& err) {
+  const auto dir = std::filesystem::path(file).parent_path();
+  bool ok = true;
+  for (const auto& d : ex::take_directives(text)) {
+    Context c = out.empty() ? base : out.back().context;
+    if (d.word == "robot" && d.argument.empty()) {
+      c.robot = true;
+      c.scenario.clear();
+    } else if (d.word == "colony" && d.argument.empty()) {
+      c = Context{};
+    } else if (d.word == "scenario" && !d.argument.empty()) {
+      c.robot = true;
+      const std::filesystem::path path(d.argument);
+      c.scenario = path.is_absolute() ? path.string() : (dir / path).string();
+    } else {
+      err << fmt::format("{}:{}:{}: error: unknown directive '%{}{}{}': a property file knows %robot, %scenario "
+                         "PATH and %colony [property-directive]\n",
+                         file, d.line, d.column, d.word, d.argument.empty() ? "" : " ", d.argument);
+      ok = false;
+    }
+    out.push_back({d.line, c});
+  }
+  return ok;
+}
+
+}  // namespace
+
 int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& err) {
   const auto mode = model::parse_mode(options.mode);
   if (!mode) {
@@ -259,48 +306,42 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   auto runnable = read_runnable(options.file, options.strict, options.expansion, err);
   if (!runnable) return kExitBadInput;
   const CompiledModel& m = *runnable->compiled;
-  const bool robot = options.robot || !options.profile.empty() || !options.scenario.empty();
-  std::optional<RobotSetup> setup;
-  std::unique_ptr<ex::TransitionSystem> system_ptr;
-  ex::RobotSystem* robot_system = nullptr;
-  ex::SwarmSystem* swarm_system = nullptr;
-  std::optional<SwarmModels> followers;
-  if (robot) {
-    setup = read_robot_setup(options.profile, options.scenario, err);
-    if (!setup) return kExitBadInput;
-    model::Diagnostics d;
-    if (setup->scenario.swarm()) {
-      followers = swarm_models(*runnable, options.file, options.strict, setup->scenario, err);
-      if (!followers) return kExitBadInput;
-      auto ss = std::make_unique<ex::SwarmSystem>(followers->models, setup->profile, *mode, setup->scenario, d);
-      swarm_system = ss.get();
-      system_ptr = std::move(ss);
-    } else {
-      auto rs = std::make_unique<ex::RobotSystem>(m, setup->profile, *mode, setup->scenario, d);
-      robot_system = rs.get();
-      system_ptr = std::move(rs);
-    }
-    err << model::render(d, setup->scenario_file ? *setup->scenario_file : *runnable->source);
-    if (d.has_errors()) return kExitBadInput;
-  } else {
-    system_ptr = std::make_unique<ex::ColonySystem>(m, *mode);
-  }
-  ex::TransitionSystem& system = *system_ptr;
+  const Context base{options.robot || !options.profile.empty() || !options.scenario.empty(), options.profile,
+                     options.scenario};
 
-  // Properties: every file, then every --property, else the defaults.
-  std::vector<PropertySource> sources;
+  // Property sources: every file, then every --property, else the defaults;
+  // each property in the context its file's directives give it.
+  struct Parsed {
+    std::unique_ptr<model::SourceFile> file;
+    std::vector<ex::Property> properties;
+    std::vector<std::size_t> context;  // per property, an index into contexts
+  };
+  std::vector<Context> contexts;
+  auto context_index = [&](const Context& c) {
+    auto it = std::find(contexts.begin(), contexts.end(), c);
+    if (it != contexts.end()) return static_cast<std::size_t>(it - contexts.begin());
+    contexts.push_back(c);
+    return contexts.size() - 1;
+  };
+  std::vector<Parsed> parsed;
   bool bad = false;
-  auto add_source = [&](std::unique_ptr<model::SourceFile> file) {
-    PropertySource src;
-    src.file = std::move(file);
+  auto add_source = [&](std::string name, std::string text, bool directives) {
+    Parsed p;
+    std::vector<Directive> found;
+    if (directives && !read_directives(text, name, base, found, err)) bad = true;
+    p.file = std::make_unique<model::SourceFile>(std::move(name), std::move(text));
     model::Diagnostics diagnostics;
-    src.properties = ex::parse_properties(*src.file, diagnostics);
-    if (!diagnostics.has_errors()) {
-      src.checker = ex::PropertyChecker::bind(src.properties, system, diagnostics);
-    }
-    err << model::render(diagnostics, *src.file);
+    p.properties = ex::parse_properties(*p.file, diagnostics);
+    err << model::render(diagnostics, *p.file);
     if (diagnostics.has_errors()) bad = true;
-    sources.push_back(std::move(src));
+    for (const auto& prop : p.properties) {
+      Context c = base;
+      for (const auto& d : found) {
+        if (d.line < prop.range.begin.line) c = d.context;
+      }
+      p.context.push_back(context_index(c));
+    }
+    parsed.push_back(std::move(p));
   };
   for (const auto& path : options.property_files) {
     std::string why;
@@ -309,21 +350,116 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       err << fmt::format("xpmc: error: {}\n", why);
       return kExitBadInput;
     }
-    add_source(std::make_unique<model::SourceFile>(std::move(*file)));
+    add_source(path, std::string(file->text()), true);
   }
   for (std::size_t i = 0; i < options.properties.size(); ++i) {
-    add_source(std::make_unique<model::SourceFile>(fmt::format("<property {}>", i + 1), options.properties[i]));
+    add_source(fmt::format("<property {}>", i + 1), options.properties[i], false);
   }
-  const bool defaults = sources.empty();
-  if (defaults) add_source(std::make_unique<model::SourceFile>("<default properties>", "no_error; counts_fit(255);"));
+  const bool defaults = parsed.empty();
+  if (defaults) add_source("<default properties>", "no_error; counts_fit(255);", false);
   if (bad) return kExitBadInput;
   std::size_t property_count = 0;
-  for (const auto& s : sources) property_count += s.properties.size();
+  for (const auto& s : parsed) property_count += s.properties.size();
   if (property_count == 0) {
     err << "xpmc: error: the property files hold no property\n";
     return kExitBadInput;
   }
 
+  // One run per context: its system, and per source the checker of the
+  // properties in that context.
+  struct Run {
+    Context context;
+    std::optional<RobotSetup> setup;
+    std::optional<SwarmModels> followers;
+    std::unique_ptr<ex::TransitionSystem> system;
+    ex::RobotSystem* robot_system = nullptr;
+    ex::SwarmSystem* swarm_system = nullptr;
+    std::vector<PropertySource> sources;
+  };
+  std::vector<Run> runs(contexts.size());
+  for (std::size_t c = 0; c < contexts.size(); ++c) {
+    Run& run = runs[c];
+    run.context = contexts[c];
+    if (run.context.robot) {
+      run.setup = read_robot_setup(run.context.profile, run.context.scenario, err);
+      if (!run.setup) return kExitBadInput;
+      model::Diagnostics d;
+      if (run.setup->scenario.swarm()) {
+        run.followers = swarm_models(*runnable, options.file, options.strict, run.setup->scenario, err);
+        if (!run.followers) return kExitBadInput;
+        auto ss = std::make_unique<ex::SwarmSystem>(run.followers->models, run.setup->profile, *mode,
+                                                    run.setup->scenario, d);
+        run.swarm_system = ss.get();
+        run.system = std::move(ss);
+      } else {
+        auto rs = std::make_unique<ex::RobotSystem>(m, run.setup->profile, *mode, run.setup->scenario, d);
+        run.robot_system = rs.get();
+        run.system = std::move(rs);
+      }
+      err << model::render(d, run.setup->scenario_file ? *run.setup->scenario_file : *runnable->source);
+      if (d.has_errors()) return kExitBadInput;
+    } else {
+      run.system = std::make_unique<ex::ColonySystem>(m, *mode);
+    }
+    for (const auto& p : parsed) {
+      PropertySource src;
+      for (std::size_t i = 0; i < p.properties.size(); ++i) {
+        if (p.context[i] == c) src.properties.push_back(p.properties[i]);
+      }
+      if (src.properties.empty()) continue;
+      model::Diagnostics diagnostics;
+      src.checker = ex::PropertyChecker::bind(src.properties, *run.system, diagnostics);
+      err << model::render(diagnostics, *p.file);
+      if (diagnostics.has_errors()) bad = true;
+      src.file = p.file.get();
+      run.sources.push_back(std::move(src));
+    }
+  }
+  if (bad) return kExitBadInput;
+
+  std::size_t violated = 0, inconclusive = 0, holds = 0;
+  std::size_t trace_number = 0;
+  std::error_code fs_error;
+  if (!options.trace_dir.empty()) std::filesystem::create_directories(options.trace_dir, fs_error);
+  if (fs_error) {
+    err << fmt::format("xpmc: error: cannot create '{}': {}\n", options.trace_dir, fs_error.message());
+    return kExitBadInput;
+  }
+  auto write_trace = [&](const nlohmann::json& doc, const std::string& label) -> std::string {
+    if (options.trace_dir.empty()) return {};
+    ++trace_number;
+    const auto path = std::filesystem::path(options.trace_dir) / fmt::format("{:02}-{}.json", trace_number,
+                                                                               file_stem(label));
+    std::ofstream f(path);
+    f << doc.dump(2) << "\n";
+    if (!f) {
+      err << fmt::format("xpmc: error: cannot write '{}'\n", path.string());
+      return {};
+    }
+    return path.string();
+  };
+
+  nlohmann::json json_runs = nlohmann::json::array();
+  nlohmann::json json_properties = nlohmann::json::array();
+  if (!options.json) {
+    out << fmt::format("verify {}: mode {}, {} search, count bound {}", options.file, options.mode, options.search,
+                       options.count_bound);
+    if (runnable->uses_wildcards) {
+      out << fmt::format(", wildcards {} over robots 0..{} (own id {})", model::to_string(runnable->expansion.flavour),
+                         runnable->expansion.robots - 1, runnable->expansion.own_id);
+    }
+    if (defaults) out << "\n(no property given: checking no_error and counts_fit(255))";
+    if (runs.size() > 1) out << fmt::format("\n{} runs: one per loop and scenario the properties ask for", runs.size());
+    out << "\n";
+  }
+  for (std::size_t run_index = 0; run_index < runs.size(); ++run_index) {
+    Run& run = runs[run_index];
+    ex::TransitionSystem& system = *run.system;
+    ex::RobotSystem* robot_system = run.robot_system;
+    ex::SwarmSystem* swarm_system = run.swarm_system;
+    const bool robot = run.context.robot;
+    const auto& setup = run.setup;
+    const auto& sources = run.sources;
   ex::ExploreOptions eo;
   eo.order = options.search == "dfs" ? ex::SearchOrder::dfs : ex::SearchOrder::bfs;
   eo.max_states = options.max_states;
@@ -418,55 +554,24 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
                        system.word_text(result.internal_error->word));
   }
 
-  std::size_t violated = 0, inconclusive = 0, holds = 0;
   for (const auto& [src, r] : results) {
     if (r.verdict == ex::Verdict::violated) ++violated;
     if (r.verdict == ex::Verdict::inconclusive) ++inconclusive;
     if (r.verdict == ex::Verdict::holds) ++holds;
   }
-  const std::string overall = violated ? "violated" : inconclusive ? "inconclusive" : "holds";
-  const int code = violated ? kExitViolated : inconclusive ? kExitInconclusive : kExitHolds;
-
-  // Traces: rebuilt once, written to --trace-dir and into the JSON.
-  std::size_t trace_number = 0;
-  std::error_code fs_error;
-  if (!options.trace_dir.empty()) std::filesystem::create_directories(options.trace_dir, fs_error);
-  if (fs_error) {
-    err << fmt::format("xpmc: error: cannot create '{}': {}\n", options.trace_dir, fs_error.message());
-    return kExitBadInput;
-  }
-  auto write_trace = [&](const nlohmann::json& doc, const std::string& label) -> std::string {
-    if (options.trace_dir.empty()) return {};
-    ++trace_number;
-    const auto path = std::filesystem::path(options.trace_dir) / fmt::format("{:02}-{}.json", trace_number,
-                                                                               file_stem(label));
-    std::ofstream f(path);
-    f << doc.dump(2) << "\n";
-    if (!f) {
-      err << fmt::format("xpmc: error: cannot write '{}'\n", path.string());
-      return {};
-    }
-    return path.string();
-  };
 
   const std::string limit_text = result.limit == ex::Limit::none ? "" : std::string(ex::to_string(result.limit));
   if (options.json) {
     nlohmann::json doc;
-    doc["format"] = "xpmc-verify";
-    doc["version"] = 1;
-    doc["file"] = options.file;
-    doc["mode"] = options.mode;
-    doc["search"] = options.search;
-    doc["count_bound"] = options.count_bound;
     doc["robot"] = nullptr;
     if (robot) {
-      doc["robot"] = {{"profile", options.profile.empty() ? std::string("kilobot") : options.profile},
-                      {"scenario", options.scenario.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.scenario)},
+      doc["robot"] = {{"profile", run.context.profile.empty() ? std::string("kilobot") : run.context.profile},
+                      {"scenario", run.context.scenario.empty() ? nlohmann::json(nullptr)
+                                                                : nlohmann::json(run.context.scenario)},
                       {"delivery", std::string(kilobot::to_string(
                                        setup->scenario.delivery.value_or(setup->profile.delivery)))},
                       {"swarm", swarm_system != nullptr}};
     }
-    doc["expansion"] = trace_header(options.file, *mode, runnable->expansion, runnable->uses_wildcards, m)["expansion"];
     doc["exploration"] = {{"states", st.states},
                           {"transitions", st.transitions},
                           {"depth", st.depth},
@@ -517,22 +622,27 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
         ev.push_back(std::move(item));
       }
       j["evidence"] = std::move(ev);
+      j["run"] = run_index;
+      json_properties.push_back(j);
       pj.push_back(std::move(j));
     }
     doc["properties"] = std::move(pj);
-    doc["result"] = overall;
-    out << doc.dump(2) << "\n";
-    return code;
+    json_runs.push_back(std::move(doc));
+    continue;
   }
 
-  out << fmt::format("verify {}: mode {}, {} search, count bound {}", options.file, options.mode, options.search,
-                     options.count_bound);
+  if (runs.size() > 1) {
+    out << fmt::format("\n== run {} of {}: {} ==", run_index + 1, runs.size(),
+                       !robot                   ? std::string("the colony alone")
+                       : run.context.scenario.empty() ? std::string("the robot in its loop, free inputs")
+                                                    : fmt::format("scenario {}", run.context.scenario));
+  }
   if (robot) {
     const auto delivery = setup->scenario.delivery.value_or(setup->profile.delivery);
     out << fmt::format("\nrobot: its control loop under profile {} ({} delivery), {}; one transition per tick",
                        setup->profile.name, kilobot::to_string(delivery),
-                       options.scenario.empty() ? std::string("free inputs")
-                                                : fmt::format("scenario {}", setup->scenario.name));
+                       run.context.scenario.empty() ? std::string("free inputs")
+                                                    : fmt::format("scenario \"{}\"", setup->scenario.name));
     if (swarm_system) {
       const auto& sw = swarm_system->swarm();
       out << fmt::format("\nswarm: {} robots ({} followers running the colony), {} links, messages heard {}",
@@ -541,11 +651,6 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
                                                                              : "in any tick or not");
     }
   }
-  if (runnable->uses_wildcards) {
-    out << fmt::format(", wildcards {} over robots 0..{} (own id {})", model::to_string(runnable->expansion.flavour),
-                       runnable->expansion.robots - 1, runnable->expansion.own_id);
-  }
-  if (defaults) out << "\n(no property given: checking no_error and counts_fit(255))";
   out << fmt::format("\nexplored {} states and {} transitions to depth {}: {}, in {:.3f} s ({}states/s)\n", st.states,
                      st.transitions, st.depth,
                      result.complete() ? "complete"
@@ -587,6 +692,25 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       const auto path = write_trace(evidence_json(e), p.name.empty() ? p.text : p.name);
       if (!path.empty()) out << fmt::format("    trace written to {}\n", path);
     }
+  }
+  }  // runs
+
+  const std::string overall = violated ? "violated" : inconclusive ? "inconclusive" : "holds";
+  const int code = violated ? kExitViolated : inconclusive ? kExitInconclusive : kExitHolds;
+  if (options.json) {
+    nlohmann::json doc;
+    doc["format"] = "xpmc-verify";
+    doc["version"] = 2;
+    doc["file"] = options.file;
+    doc["mode"] = options.mode;
+    doc["search"] = options.search;
+    doc["count_bound"] = options.count_bound;
+    doc["expansion"] = trace_header(options.file, *mode, runnable->expansion, runnable->uses_wildcards, m)["expansion"];
+    doc["runs"] = std::move(json_runs);
+    doc["properties"] = std::move(json_properties);
+    doc["result"] = overall;
+    out << doc.dump(2) << "\n";
+    return code;
   }
   out << fmt::format("\n{}: {} hold, {} violated, {} inconclusive\n", overall, holds, violated, inconclusive);
   return code;

@@ -606,4 +606,32 @@ std::vector<Property> parse_properties(const model::SourceFile& file, model::Dia
   return parser.parse_file();
 }
 
+std::vector<Directive> take_directives(std::string& text) {
+  std::vector<Directive> out;
+  std::size_t begin = 0;
+  std::uint32_t line = 1;
+  while (begin <= text.size()) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view l(text.data() + begin, end - begin);
+    const auto first = l.find_first_not_of(" \t");
+    if (first != std::string_view::npos && l[first] == '%') {
+      std::string_view rest = l.substr(first + 1);
+      while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\t' || rest.back() == '\r')) rest.remove_suffix(1);
+      const auto gap = rest.find_first_of(" \t");
+      Directive d{line, static_cast<std::uint32_t>(first + 1), std::string(rest.substr(0, gap)), {}};
+      if (gap != std::string_view::npos) {
+        std::string_view arg = rest.substr(gap);
+        arg.remove_prefix(std::min(arg.find_first_not_of(" \t"), arg.size()));
+        d.argument = std::string(arg);
+      }
+      out.push_back(std::move(d));
+      for (std::size_t i = begin; i < end; ++i) text[i] = ' ';
+    }
+    begin = end + 1;
+    ++line;
+  }
+  return out;
+}
+
 }  // namespace xpmc::explorer

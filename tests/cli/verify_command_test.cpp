@@ -144,8 +144,8 @@ TEST(Verify, JsonReportAndErrorTraces) {
   EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
   EXPECT_EQ(doc["format"], "xpmc-verify");
-  EXPECT_EQ(doc["exploration"]["states"], 2);
-  EXPECT_EQ(doc["exploration"]["complete"], true);
+  EXPECT_EQ(doc["runs"][0]["exploration"]["states"], 2);
+  EXPECT_EQ(doc["runs"][0]["exploration"]["complete"], true);
   EXPECT_EQ(doc["result"], "violated");
   ASSERT_EQ(doc["properties"].size(), 3u);
   EXPECT_EQ(doc["properties"][0]["verdict"], "violated");

@@ -166,10 +166,10 @@ TEST(VerifyRobot, JsonReportNamesTheRobotAndItsTraces) {
   const auto r = verify(o);
   EXPECT_EQ(r.code, xpmc::cli::kExitHolds) << r.out << r.err;
   const auto doc = nlohmann::json::parse(r.out);
-  EXPECT_EQ(doc["robot"]["profile"], "kilobot");
-  EXPECT_EQ(doc["robot"]["scenario"], o.scenario);
-  EXPECT_EQ(doc["robot"]["delivery"], "every-reception");
-  EXPECT_EQ(doc["robot"]["swarm"], false);
+  EXPECT_EQ(doc["runs"][0]["robot"]["profile"], "kilobot");
+  EXPECT_EQ(doc["runs"][0]["robot"]["scenario"], o.scenario);
+  EXPECT_EQ(doc["runs"][0]["robot"]["delivery"], "every-reception");
+  EXPECT_EQ(doc["runs"][0]["robot"]["swarm"], false);
   ASSERT_EQ(doc["properties"].size(), 2u);
   const auto& p = doc["properties"][0];
   EXPECT_EQ(p["verdict"], "holds") << p.dump(2);

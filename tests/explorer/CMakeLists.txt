@@ -6,4 +6,6 @@ xpmc_test(explorer_test
     explore_test.cpp
     property_parser_test.cpp
     robot_system_test.cpp
+    segregation_test.cpp
+    swarm_system_test.cpp
   LIBS xpmc::explorer)

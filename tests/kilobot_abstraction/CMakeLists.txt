@@ -3,4 +3,6 @@ xpmc_test(kilobot_abstraction_test
   SOURCES
     profile_test.cpp
     robot_test.cpp
+    scenario_test.cpp
+    swarm_test.cpp
   LIBS xpmc::kilobot_abstraction)

@@ -90,6 +90,19 @@ struct Property {
 /// the properties that parsed are returned either way.
 std::vector<Property> parse_properties(const model::SourceFile& file, model::Diagnostics& diagnostics);
 
+/// A directive line of a property file: `%WORD ARGUMENT`, alone on its line
+/// (`%robot`, `%scenario scenarios/only_red.toml`, `%colony`). The checker
+/// does not read them; `xpmc verify` does (docs/properties.md).
+struct Directive {
+  std::uint32_t line = 0, column = 0;  // of the '%'
+  std::string word, argument;
+};
+
+/// Takes the directive lines out of `text`, replacing them by spaces so
+/// that the properties keep their lines and columns, and returns them in
+/// order.
+std::vector<Directive> take_directives(std::string& text);
+
 /// Canonical text of a formula, fully parenthesised where precedence needs
 /// it; parsing it again gives an equal Expr (ranges aside).
 std::string print(const Expr& expr);
