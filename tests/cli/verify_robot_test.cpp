@@ -4,6 +4,7 @@
 // replaying through `xpmc simulate --replay` (and a tampered one refused).
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -111,7 +112,7 @@ TEST(VerifyRobot, VerdictsAndEveryTraceReplays) {
   const auto r = verify(o);
   EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
   EXPECT_TRUE(contains(r.out, "robot: its control loop under profile kilobot")) << r.out;
-  EXPECT_TRUE(contains(r.out, "scenario only red, one message in 4 ticks")) << r.out;
+  EXPECT_TRUE(contains(r.out, "scenario \"only red, one message in 4 ticks\"")) << r.out;
   EXPECT_TRUE(contains(r.out, "holds         reachable led == red")) << r.out;
   EXPECT_TRUE(contains(r.out, "holds         invariant !recv(G)")) << r.out;
   EXPECT_TRUE(contains(r.out, "holds         invariant in_global_env[*] <= 1")) << r.out;
@@ -264,6 +265,56 @@ TEST(VerifyRobot, BadScenarioAndProfileFilesAreLocatedErrors) {
   o.profile.clear();
   o.scenario = (dir / "missing.toml").string();
   EXPECT_EQ(verify(o).code, xpmc::cli::kExitBadInput);
+}
+
+// A property file's sections: %robot, %scenario PATH (relative to the file)
+// and %colony each start a run of their own; an unknown directive is a
+// located error.
+TEST(VerifyRobot, DirectivesSplitAPropertyFileIntoRuns) {
+  const auto dir = temp_dir("directives");
+  const auto model = write(dir, "follower.lulu", kFollower);
+  write(dir, "red.toml", "messages = [[], [\"R\"]]\nrate = { at_most = 1, per = 4 }\n");
+  VerifyOptions o;
+  o.file = model;
+  o.json = true;
+  o.property_files = {write(dir, "all.props",
+                            "# the colony alone: it halts at once (nothing answers its check)\n"
+                            "alone: deadlock_free;\n"
+                            "%robot\n"
+                            "loop_green: reachable led == green;\n"
+                            "  %scenario red.toml\n"
+                            "red_never_green: invariant led != green;\n"
+                            "red_states: counts_fit(1);\n"
+                            "%colony\n"
+                            "alone_again: no_error;\n")};
+  o.count_bound = 3;
+  const auto r = verify(o);
+  const auto doc = nlohmann::json::parse(r.out);
+  ASSERT_EQ(doc["runs"].size(), 3u) << r.out;
+  EXPECT_TRUE(doc["runs"][0]["robot"].is_null());  // the colony alone, twice: one run
+  EXPECT_TRUE(doc["runs"][1]["robot"]["scenario"].is_null());
+  EXPECT_EQ(doc["runs"][2]["robot"]["scenario"], (dir / "red.toml").string());
+  EXPECT_EQ(doc["runs"][2]["exploration"]["states"], 14);
+  ASSERT_EQ(doc["properties"].size(), 5u);
+  std::map<std::string, std::pair<std::string, int>> got;
+  for (const auto& p : doc["properties"]) got[p["name"]] = {p["verdict"], p["run"]};
+  EXPECT_EQ(got["alone"], std::make_pair(std::string("holds"), 0));
+  EXPECT_EQ(got["alone_again"], std::make_pair(std::string("holds"), 0));
+  EXPECT_EQ(got["loop_green"], std::make_pair(std::string("holds"), 1));
+  EXPECT_EQ(got["red_never_green"], std::make_pair(std::string("holds"), 2));
+  EXPECT_EQ(got["red_states"], std::make_pair(std::string("holds"), 2));
+  // properties keep their lines: the source of red_states is line 7
+  for (const auto& p : doc["properties"]) {
+    if (p["name"] == "red_states") {
+      EXPECT_TRUE(contains(p["source"].get<std::string>(), "all.props:7:1")) << p["source"];
+    }
+  }
+
+  o.property_files = {write(dir, "bad.props", "no_error;\n  %scenery red.toml\n")};
+  o.json = false;
+  const auto b = verify(o);
+  EXPECT_EQ(b.code, xpmc::cli::kExitBadInput);
+  EXPECT_TRUE(contains(b.err, "bad.props:2:3: error: unknown directive '%scenery red.toml'")) << b.err;
 }
 
 }  // namespace
