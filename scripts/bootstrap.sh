@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One entry point for a fresh Debian machine (run as root):
-#   bash scripts/bootstrap.sh example   install, build, check and verify the bundled example
-#   bash scripts/bootstrap.sh test      install, build with ASan+UBSan, run every test
+#   bash scripts/bootstrap.sh example   install, build, check and verify the segregation example
+#   bash scripts/bootstrap.sh test      install, build with ASan+UBSan, run every test, then check
+#                                       the example's results with a release build
 # Packages come from scripts/debian-packages.txt and are installed only when
 # missing. Builds go to build/release and build/test.
 set -euo pipefail
@@ -31,8 +32,16 @@ case "$mode" in
     install_packages
     cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF >/dev/null
     cmake --build build/release -j "$jobs"
-    build/release/cli/xpmc check examples/light_follower.lulu
-    build/release/cli/xpmc verify examples/light_follower.lulu --props examples/light_follower.props
+    build/release/cli/xpmc check examples/segregation.lulu
+    # Exit code 1: three properties of the example are violated on purpose
+    # (README, "The segregation controller"); anything else is a failure.
+    status=0
+    build/release/cli/xpmc verify examples/segregation.lulu --props examples/segregation.props || status=$?
+    if [ "$status" -ne 1 ]; then
+      echo "bootstrap: xpmc verify exited with $status; the example expects 1 (three violations on purpose)" >&2
+      exit 1
+    fi
+    echo "bootstrap: done; the three VIOLATED verdicts above are the example's deliberate ones (README)" >&2
     ;;
   test)
     install_packages
@@ -40,6 +49,11 @@ case "$mode" in
       -DXPMC_WARNINGS_AS_ERRORS=ON -DXPMC_BUILD_TESTS=ON -DXPMC_BUILD_BENCH=ON >/dev/null
     cmake --build build/test -j "$jobs"
     ctest --test-dir build/test --output-on-failure -j "$jobs"
+    # The README's main job, whose swarm runs are too slow under the
+    # sanitizers: built for release, every verdict and figure checked.
+    cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF >/dev/null
+    cmake --build build/release -j "$jobs" --target xpmc
+    python3 scripts/check_example.py build/release/cli/xpmc
     ;;
   *)
     echo "usage: bash scripts/bootstrap.sh example|test" >&2
