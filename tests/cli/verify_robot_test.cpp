@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "corpus.hpp"
 #include "exit_codes.hpp"
 #include "simulate_command.hpp"
 #include "verify_command.hpp"
@@ -315,6 +316,39 @@ TEST(VerifyRobot, DirectivesSplitAPropertyFileIntoRuns) {
   const auto b = verify(o);
   EXPECT_EQ(b.code, xpmc::cli::kExitBadInput);
   EXPECT_TRUE(contains(b.err, "bad.props:2:3: error: unknown directive '%scenery red.toml'")) << b.err;
+}
+
+// The second example: the corpus's dispersion controller with
+// examples/dispersion.props, every verdict and the size of each run.
+TEST(VerifyRobot, TheDispersionControllerOfTheCorpus) {
+  XPMC_REQUIRE_CORPUS();
+  VerifyOptions o;
+  o.file = (xpmc::testing::corpus_dir() / "lulu_kilobot_c__test_disperse.lulu").string();
+  o.property_files = {std::string(XPMC_SOURCE_DIR) + "/examples/dispersion.props"};
+  o.json = true;
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitHolds) << r.out;
+  const auto doc = nlohmann::json::parse(r.out);
+  ASSERT_EQ(doc["runs"].size(), 3u);
+  // free answers; always S_all (it moves at random for ever); always
+  // B_all (it stops with a white LED and stays so)
+  const std::pair<int, int> sizes[] = {{61, 76}, {37, 45}, {11, 11}};
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(doc["runs"][i]["exploration"]["states"], sizes[i].first) << i;
+    EXPECT_EQ(doc["runs"][i]["exploration"]["transitions"], sizes[i].second) << i;
+    EXPECT_EQ(doc["runs"][i]["exploration"]["complete"], true) << i;
+  }
+  ASSERT_EQ(doc["properties"].size(), 21u);
+  for (const auto& p : doc["properties"]) {
+    EXPECT_EQ(p["verdict"], "holds") << p["name"] << ": " << p["message"];
+    EXPECT_FALSE(contains(p["message"].get<std::string>(), "vacuously")) << p["name"];
+    if (p["name"] == "near_moves" || p["name"] == "far_stops") {
+      // the answer is in env after its tick; the command takes it, publishes
+      // the motion object, the motion agent takes it: 3 ticks at most
+      EXPECT_EQ(p["latency"]["min"], 0) << p["name"];
+      EXPECT_EQ(p["latency"]["max"], 3) << p["name"];
+    }
+  }
 }
 
 }  // namespace
