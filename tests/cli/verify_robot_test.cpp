@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -347,6 +348,44 @@ TEST(VerifyRobot, TheDispersionControllerOfTheCorpus) {
       // the motion object, the motion agent takes it: 3 ticks at most
       EXPECT_EQ(p["latency"]["min"], 0) << p["name"];
       EXPECT_EQ(p["latency"]["max"], 3) << p["name"];
+    }
+  }
+}
+
+// The corpus's other dispersion controller, which asks about one neighbour
+// at a time: it halts when no neighbour is close (msg_distance cannot pass
+// B_all on), and examples/dispersion_next.props says which properties fail
+// for that reason.
+TEST(VerifyRobot, TheDispersionControllerWithNextHaltsWhenNoNeighbourIsClose) {
+  XPMC_REQUIRE_CORPUS();
+  VerifyOptions o;
+  o.file = (xpmc::testing::corpus_dir() / "lulu_kilobot_c__test_disperse_with_next.lulu").string();
+  o.property_files = {std::string(XPMC_SOURCE_DIR) + "/examples/dispersion_next.props"};
+  o.expansion.robots = 3;
+  o.expansion.id = 0;
+  o.expansion.robots_given = true;
+  o.json = true;
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out;
+  const auto doc = nlohmann::json::parse(r.out);
+  ASSERT_EQ(doc["runs"].size(), 1u);
+  EXPECT_EQ(doc["runs"][0]["exploration"]["states"], 100);
+  EXPECT_EQ(doc["runs"][0]["exploration"]["transitions"], 147);
+  const std::set<std::string> violated{"no_halt", "green_straight", "keeps_asking", "reach_stop_white"};
+  ASSERT_EQ(doc["properties"].size(), 14u);
+  for (const auto& p : doc["properties"]) {
+    const std::string name = p["name"];
+    EXPECT_EQ(p["verdict"], violated.count(name) ? "violated" : "holds") << name << ": " << p["message"];
+    if (name == "no_halt") {
+      const auto& t = p["evidence"].at(0)["trace"];
+      ASSERT_EQ(t["steps"].size(), 3u);  // d_next out, taken, answered B_all: nothing can act
+      EXPECT_EQ(t["steps"][2]["answers"][0]["response"], "B_all");
+      EXPECT_EQ(t["steps"][2]["status"], "halted");
+      EXPECT_EQ(t["result"], "halted");
+    }
+    if (name == "near_moves") {
+      EXPECT_EQ(p["latency"]["min"], 0);
+      EXPECT_EQ(p["latency"]["max"], 3);
     }
   }
 }
