@@ -12,28 +12,6 @@ using model::CompiledModel;
 using model::EnvId;
 using model::ObjectId;
 
-// `*` matches any run of name characters (possibly empty); everything else
-// matches itself.
-bool glob_match(std::string_view pattern, std::string_view name) {
-  std::size_t p = 0, n = 0, star = std::string_view::npos, resume = 0;
-  while (n < name.size()) {
-    if (p < pattern.size() && pattern[p] == '*') {
-      star = p++;
-      resume = n;
-    } else if (p < pattern.size() && pattern[p] == name[n]) {
-      ++p;
-      ++n;
-    } else if (star != std::string_view::npos) {
-      p = star + 1;
-      n = ++resume;
-    } else {
-      return false;
-    }
-  }
-  while (p < pattern.size() && pattern[p] == '*') ++p;
-  return p == pattern.size();
-}
-
 class AgentCount final : public Term {
  public:
   AgentCount(std::uint32_t first_slot, std::uint32_t capacity, std::vector<bool> match)
@@ -247,7 +225,7 @@ std::unique_ptr<Term> ColonySystem::resolve(const Expr& atom, model::Diagnostics
   std::vector<bool> match(m.objects().size(), false);
   bool any = false;
   for (ObjectId o = 0; o < m.objects().size(); ++o) {
-    match[o] = glob_match(atom.pattern, m.objects()[o]);
+    match[o] = pattern_matches(atom.pattern, m.objects()[o]);
     any |= match[o];
   }
   if (!any) {

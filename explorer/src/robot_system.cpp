@@ -51,13 +51,6 @@ class Word final : public Term {
   std::vector<std::uint32_t> words_;
 };
 
-bool glob(std::string_view pattern, std::string_view name) {
-  if (!pattern.empty() && pattern.back() == '*') {
-    pattern.remove_suffix(1);
-    return name.substr(0, pattern.size()) == pattern;
-  }
-  return pattern == name;
-}
 
 }  // namespace
 
@@ -135,7 +128,7 @@ std::unique_ptr<Term> RobotSystem::resolve(const Expr& atom, model::Diagnostics&
     const auto& objects = recv ? loop_.receivable() : loop_.sendable();
     std::vector<std::uint32_t> words;
     for (std::size_t i = 0; i < objects.size(); ++i) {
-      if (glob(atom.pattern, loop_.model().objects()[objects[i]])) {
+      if (pattern_matches(atom.pattern, loop_.model().objects()[objects[i]])) {
         words.push_back(recv ? loop_.received_word(i) : loop_.sent_word(i));
       }
     }

@@ -153,11 +153,7 @@ std::unique_ptr<Term> SwarmSystem::resolve(const Expr& atom, model::Diagnostics&
     }
     if (atom.op == Op::count && rest == "sent") {
       std::int64_t n = 0;
-      for (const auto& s : leader.sends) {
-        const std::string_view pat = atom.pattern;
-        const bool star = !pat.empty() && pat.back() == '*';
-        if (star ? s.starts_with(pat.substr(0, pat.size() - 1)) : s == pat) ++n;
-      }
+      for (const auto& s : leader.sends) n += pattern_matches(atom.pattern, s) ? 1 : 0;
       return std::make_unique<Constant>(n, nullptr);
     }
     diagnostics.error("property-unknown-name", atom.range,

@@ -90,6 +90,10 @@ struct Property {
 /// the properties that parsed are returned either way.
 std::vector<Property> parse_properties(const model::SourceFile& file, model::Diagnostics& diagnostics);
 
+/// Whether an object name matches a count's pattern: `*` matches any run
+/// of characters (possibly empty), everything else itself (`c_*`, `*`).
+bool pattern_matches(std::string_view pattern, std::string_view name);
+
 /// A directive line of a property file: `%WORD ARGUMENT`, alone on its line
 /// (`%robot`, `%scenario scenarios/only_red.toml`, `%colony`). The checker
 /// does not read them; `xpmc verify` does (docs/properties.md).
