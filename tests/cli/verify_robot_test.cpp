@@ -16,47 +16,20 @@
 #include "exit_codes.hpp"
 #include "simulate_command.hpp"
 #include "verify_command.hpp"
+#include "verify_testing.hpp"
 
 namespace {
 
 using xpmc::cli::SimulateOptions;
 using xpmc::cli::VerifyOptions;
 
-struct Outcome {
-  int code;
-  std::string out, err;
-};
+using xpmc::testing::contains;
+using xpmc::testing::Outcome;
+using xpmc::testing::replay;
+using xpmc::testing::verify;
+using xpmc::testing::write;
 
-Outcome verify(VerifyOptions options) {
-  options.no_progress = true;
-  std::ostringstream out, err;
-  const int code = xpmc::cli::run_verify(options, out, err);
-  return {code, out.str(), err.str()};
-}
-
-Outcome replay(const std::string& model, const std::string& trace) {
-  SimulateOptions o;
-  o.file = model;
-  o.replay = trace;
-  std::ostringstream out, err;
-  const int code = xpmc::cli::run_simulate(o, out, err);
-  return {code, out.str(), err.str()};
-}
-
-std::filesystem::path temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("xpmc_verify_robot_test_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-std::string write(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
-  const auto path = dir / name;
-  std::ofstream(path) << text;
-  return path.string();
-}
-
-bool contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
+std::filesystem::path temp_dir(const std::string& name) { return xpmc::testing::temp_dir("robot_" + name); }
 
 // command takes what arrived when idle (checking rules: R or nothing, G or
 // nothing, so it never halts), drops R and G together, makes c_R and the
