@@ -56,11 +56,7 @@ SwarmSystem::SwarmSystem(std::vector<const model::CompiledModel*> models, const 
                          model::Mode mode, const kilobot::Scenario& scenario, model::Diagnostics& diagnostics)
     : swarm_(models, profile, mode, scenario, diagnostics) {
   if (diagnostics.has_errors()) return;
-  kilobot::Scenario own = scenario;
-  own.robots.clear();
-  own.links.clear();
-  own.message_sets.reset();
-  own.sequence.clear();
+  const kilobot::Scenario own = scenario.follower_part();
   for (std::size_t k = 0; k < swarm_.follower_count(); ++k) {
     model::Diagnostics again;
     parts_.push_back(std::make_unique<RobotSystem>(*models[k], profile, mode, own, again));

@@ -27,11 +27,7 @@ SwarmLoop::SwarmLoop(std::vector<const model::CompiledModel*> models, const Prof
                      const Scenario& scenario, model::Diagnostics& diagnostics)
     : scenario_(scenario) {
   delivery_ = scenario.delivery.value_or(profile.delivery);
-  Scenario own = scenario;  // what each follower's loop keeps: answers, rate, slow
-  own.robots.clear();
-  own.links.clear();
-  own.message_sets.reset();
-  own.sequence.clear();
+  const Scenario own = scenario.follower_part();
   for (std::size_t r = 0; r < scenario.robots.size(); ++r) {
     if (scenario.robots[r].leader) {
       follower_of_.push_back(-1);

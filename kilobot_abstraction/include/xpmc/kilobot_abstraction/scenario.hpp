@@ -87,6 +87,17 @@ struct Scenario {
   Hearing hearing = Hearing::sometimes;
   model::SourceRange where_messages, where_answers;
   bool swarm() const noexcept { return !robots.empty(); }
+  /// What each follower's own loop keeps of a swarm scenario: the answers,
+  /// the rate limit, the slow environment, the delivery (its messages come
+  /// from the links, not from message sets or a sequence).
+  Scenario follower_part() const {
+    Scenario own = *this;
+    own.robots.clear();
+    own.links.clear();
+    own.message_sets.reset();
+    own.sequence.clear();
+    return own;
+  }
   friend bool operator==(const Scenario& a, const Scenario& b) {
     return a.name == b.name && a.message_sets == b.message_sets && a.sequence == b.sequence && a.after == b.after &&
            a.answers == b.answers && a.rate == b.rate && a.slow == b.slow && a.delivery == b.delivery &&
