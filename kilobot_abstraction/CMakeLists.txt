@@ -1,5 +1,7 @@
 xpmc_module(kilobot_abstraction
   SOURCES
+    src/fsm.cpp
+    src/fsm_builtin.cpp
     src/profile.cpp
     src/robot.cpp
     src/scenario.cpp

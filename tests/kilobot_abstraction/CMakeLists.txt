@@ -1,6 +1,7 @@
 # Unit tests of the Kilobot abstraction: the control-alphabet profile.
 xpmc_test(kilobot_abstraction_test
   SOURCES
+    fsm_test.cpp
     profile_test.cpp
     robot_test.cpp
     scenario_test.cpp
