@@ -19,6 +19,11 @@ add_executable(xpmc_explore_bench explore_bench.cpp)
 target_link_libraries(xpmc_explore_bench PRIVATE xpmc::explorer benchmark::benchmark Boost::headers xpmc_flags)
 target_include_directories(xpmc_explore_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
+# Minimisation of random LTSs of 10^3, 10^5 and 10^6 states (strong,
+# branching, trace), with time and peak memory.
+add_executable(xpmc_lts_bench lts_bench.cpp)
+target_link_libraries(xpmc_lts_bench PRIVATE xpmc::fsm_export benchmark::benchmark xpmc_flags)
+
 # Keep the benchmark from rotting: the test suite runs it briefly (a smoke
 # run that checks it works, not a timing).
 if(XPMC_BUILD_TESTS)
@@ -27,4 +32,8 @@ if(XPMC_BUILD_TESTS)
   add_test(NAME bench.explore_smoke COMMAND xpmc_explore_bench "--benchmark_filter=explore/swarm/k:4"
            --benchmark_min_time=0.01)
   set_tests_properties(bench.explore_smoke PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "explore/swarm/k:4")
+  # (the random trace family runs into its subset limit, which is slow under the sanitizers: left out)
+  add_test(NAME bench.lts_smoke COMMAND xpmc_lts_bench
+           "--benchmark_filter=^(partition/strong/random|minimise/strong/random|minimise/branching/random|minimise/trace/det)/n:1000$")
+  set_tests_properties(bench.lts_smoke PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "minimise/trace/det/n:1000")
 endif()

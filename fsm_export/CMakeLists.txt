@@ -1,1 +1,10 @@
-xpmc_module(fsm_export SOURCES src/promela.cpp PUBLIC_DEPS xpmc::model)
+xpmc_module(fsm_export
+  SOURCES
+    src/promela.cpp
+    src/lts.cpp
+    src/strong.cpp
+    src/trace.cpp
+    src/branching.cpp
+    src/hml.cpp
+    src/compare.cpp
+  PUBLIC_DEPS xpmc::model Boost::headers)

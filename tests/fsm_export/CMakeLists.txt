@@ -9,3 +9,15 @@ xpmc_test(fsm_export_test
 # `xpmc export promela` through the CLI library (the binary's exit codes
 # are checked in tests/cli/).
 xpmc_test(export_command_test SOURCES export_command_test.cpp LIBS xpmc_cli_commands)
+
+# LTSs, the equivalences, minimisation and distinguishing evidence
+# (strong, branching, trace), against naive fixpoint computations on
+# random LTSs.
+xpmc_test(lts_test
+  SOURCES
+    lts_test.cpp
+    equivalence_test.cpp
+    hml_test.cpp
+    branching_test.cpp
+  LIBS xpmc::fsm_export)
+
