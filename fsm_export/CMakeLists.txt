@@ -7,4 +7,6 @@ xpmc_module(fsm_export
     src/branching.cpp
     src/hml.cpp
     src/compare.cpp
-  PUBLIC_DEPS xpmc::model Boost::headers)
+    src/controller_lts.cpp
+    src/controller_diff.cpp
+  PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction Boost::headers)

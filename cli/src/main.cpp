@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include "check_command.hpp"
+#include "diff_command.hpp"
 #include "exit_codes.hpp"
 #include "export_command.hpp"
 #include "simulate_command.hpp"
@@ -20,6 +21,8 @@ int main(int argc, char** argv) {
   CLI::App* simulate_cmd = xpmc::cli::add_simulate_command(app, simulate);
   xpmc::cli::VerifyOptions verify;
   CLI::App* verify_cmd = xpmc::cli::add_verify_command(app, verify);
+  xpmc::cli::DiffOptions diff;
+  CLI::App* diff_cmd = xpmc::cli::add_diff_command(app, diff);
   xpmc::cli::ExportOptions export_options;
   CLI::App* export_cmd = xpmc::cli::add_export_command(app, export_options);
 
@@ -38,6 +41,7 @@ int main(int argc, char** argv) {
   if (check_cmd->parsed()) return xpmc::cli::run_check(check, std::cout, std::cerr);
   if (simulate_cmd->parsed()) return xpmc::cli::run_simulate(simulate, std::cout, std::cerr);
   if (verify_cmd->parsed()) return xpmc::cli::run_verify(verify, std::cout, std::cerr);
+  if (diff_cmd->parsed()) return xpmc::cli::run_diff(diff, std::cout, std::cerr);
   if (export_cmd->parsed()) return xpmc::cli::run_export(export_options, std::cout, std::cerr);
   return xpmc::cli::kExitBadInput;
 }

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "controller_input.hpp"
 #include "exit_codes.hpp"
 #include "trace_format.hpp"
 
@@ -26,7 +27,7 @@ std::vector<std::string> flagged(const kilobot::RobotLoop& loop, const std::vect
                                  const std::vector<model::ObjectId>& objects, std::uint32_t first) {
   std::vector<std::string> out;
   for (std::size_t i = 0; i < objects.size(); ++i) {
-    if (state[first + i] != 0) out.push_back(loop.model().objects()[objects[i]]);
+    if (state[first + i] != 0) out.push_back(loop.object_names()[objects[i]]);
   }
   return out;
 }
@@ -48,14 +49,52 @@ std::string shows(const kilobot::RobotLoop& loop, const std::vector<std::uint32_
 }
 
 nlohmann::json input_json(const kilobot::RobotLoop& loop, const kilobot::TickInput& input) {
-  const auto& m = loop.model();
+  const auto& objects = loop.object_names();
   nlohmann::json received = nlohmann::json::array();
-  for (auto o : input.received) received.push_back(m.objects()[o]);
+  for (auto o : input.received) received.push_back(objects[o]);
   nlohmann::json answers = nlohmann::json::array();
   for (const auto& [a, response] : input.answers) {
-    answers.push_back({{"agent", m.agents()[a].name}, {"response", m.objects()[response]}});
+    if (loop.is_fsm()) {
+      answers.push_back({{"sensor", objects[loop.fsm().sensors[a].request]}, {"response", objects[response]}});
+    } else {
+      answers.push_back({{"agent", loop.model().agents()[a].name}, {"response", objects[response]}});
+    }
   }
   return {{"received", std::move(received)}, {"answers", std::move(answers)}};
+}
+
+// What an FSM did in a tick, in words.
+std::string reaction_text(const kilobot::RobotLoop& loop, const kilobot::TickRecord& rec,
+                          const std::vector<std::uint32_t>& after) {
+  const auto& fsm = loop.fsm();
+  std::string last = rec.fsm_last_message
+                         ? fmt::format("the last message carried {}; ", loop.object_names()[*rec.fsm_last_message])
+                         : std::string();
+  if (!rec.fsm_transition) return last + fmt::format("no transition fires ({})", loop.controller_text(after));
+  const auto& t = fsm.transitions[*rec.fsm_transition];
+  return last + fmt::format("on {} the transition at line {} fires: {}", fsm.events[t.event].name,
+                            t.where.begin.line, loop.controller_text(after));
+}
+
+nlohmann::json reaction_json(const kilobot::RobotLoop& loop, const kilobot::TickRecord& rec) {
+  nlohmann::json j;
+  j["transition"] = rec.fsm_transition ? nlohmann::json(*rec.fsm_transition) : nlohmann::json(nullptr);
+  j["last_message"] =
+      rec.fsm_last_message ? nlohmann::json(loop.object_names()[*rec.fsm_last_message]) : nlohmann::json(nullptr);
+  return j;
+}
+
+// The header of a trace: the colony's (trace_format.hpp), or the FSM's.
+nlohmann::json header_of(const kilobot::RobotLoop& loop, const RunnableModel* r, const std::string& file,
+                         model::Mode mode) {
+  if (r) return trace_header(file, mode, r->expansion, r->uses_wildcards, *r->compiled);
+  return {{"format", "xpmc-trace"},
+          {"version", 1},
+          {"file", file},
+          {"controller", "fsm"},
+          {"mode", std::string(model::to_string(mode))},
+          {"expansion", {{"robots", 1}, {"id", 0}, {"wildcards", "every-id"}, {"used", false}}},
+          {"initial", loop.controller_text(loop.initial())}};
 }
 
 }  // namespace
@@ -131,6 +170,10 @@ Trace rebuild_ticks(const explorer::Evidence& evidence, const explorer::Explored
 void print_tick(const kilobot::RobotLoop& loop, std::size_t tick, const kilobot::TickRecord& rec,
                 const std::vector<std::uint32_t>& before_state, const std::vector<std::uint32_t>& after_state,
                 const std::string& indent, std::ostream& out) {
+  if (loop.is_fsm()) {
+    out << indent << "the FSM: " << reaction_text(loop, rec, after_state) << "\n";
+    return;
+  }
   const auto& m = loop.model();
   const Configuration before = colony_part(loop, before_state), after = colony_part(loop, after_state);
   if (rec.status == model::StepStatus::halted) {
@@ -154,8 +197,7 @@ RobotTrace rebuild_robot_trace(const explorer::Evidence& evidence, const explore
 }
 
 void print_robot_trace(const RobotTrace& t, const kilobot::RobotLoop& loop, std::ostream& out) {
-  const auto& m = loop.model();
-  out << fmt::format("      initial: {}\n               {}\n", m.to_text(colony_part(loop, t.states.front())),
+  out << fmt::format("      initial: {}\n               {}\n", loop.controller_text(t.states.front()),
                      shows(loop, t.states.front()));
   const std::size_t n = t.ticks.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -226,8 +268,7 @@ void print_swarm_trace(const SwarmTrace& t, const kilobot::SwarmLoop& swarm, std
   for (std::size_t k = 0; k < swarm.follower_count(); ++k) {
     const auto& loop = swarm.loop(k);
     const auto s = part(swarm, t.states.front(), k);
-    out << fmt::format("        robot {}: {}; {}\n", swarm.robot_of(k), loop.model().to_text(colony_part(loop, s)),
-                       shows(loop, s));
+    out << fmt::format("        robot {}: {}; {}\n", swarm.robot_of(k), loop.controller_text(s), shows(loop, s));
   }
   const std::size_t n = t.ticks.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -254,10 +295,10 @@ void print_swarm_trace(const SwarmTrace& t, const kilobot::SwarmLoop& swarm, std
   if (t.terminal_loop) out << "      (a terminal state: it stays so forever)\n";
 }
 
-nlohmann::json swarm_trace_json(const SwarmTrace& t, const kilobot::SwarmLoop& swarm, const RunnableModel& r,
+nlohmann::json swarm_trace_json(const SwarmTrace& t, const kilobot::SwarmLoop& swarm, const RunnableModel* r,
                                 const std::string& file, model::Mode mode, const RobotSetup& setup,
                                 const std::string& what) {
-  nlohmann::json doc = trace_header(file, mode, r.expansion, r.uses_wildcards, *r.compiled);
+  nlohmann::json doc = header_of(swarm.loop(0), r, file, mode);
   doc["format"] = "xpmc-swarm-trace";
   doc["profile"] = setup.profile_path.empty() ? nlohmann::json("kilobot") : nlohmann::json(setup.profile_path);
   doc["scenario"] = setup.scenario_path;
@@ -273,9 +314,13 @@ nlohmann::json swarm_trace_json(const SwarmTrace& t, const kilobot::SwarmLoop& s
       nlohmann::json j = input_json(loop, rec.input);
       j["robot"] = swarm.robot_of(k);
       j["status"] = model::to_string(rec.status);
-      j["choices"] =
-          rec.status == model::StepStatus::halted ? nlohmann::json::array() : choices_json(loop.model(), rec.choice);
-      j["configuration"] = loop.model().to_text(colony_part(loop, after));
+      if (loop.is_fsm()) {
+        j["fsm"] = reaction_json(loop, rec);
+      } else {
+        j["choices"] =
+            rec.status == model::StepStatus::halted ? nlohmann::json::array() : choices_json(loop.model(), rec.choice);
+      }
+      j["configuration"] = loop.controller_text(after);
       j["led"] = kilobot::to_string(static_cast<kilobot::Colour>(after[loop.led_word()]));
       j["motion"] = kilobot::to_string(static_cast<kilobot::Motion>(after[loop.motion_word()]));
       j["sent"] = flagged(loop, after, loop.sendable(), loop.sent_word(0));
@@ -293,11 +338,10 @@ nlohmann::json swarm_trace_json(const SwarmTrace& t, const kilobot::SwarmLoop& s
   return doc;
 }
 
-nlohmann::json robot_trace_json(const RobotTrace& t, const kilobot::RobotLoop& loop, const RunnableModel& r,
+nlohmann::json robot_trace_json(const RobotTrace& t, const kilobot::RobotLoop& loop, const RunnableModel* r,
                                 const std::string& file, model::Mode mode, const RobotSetup& setup,
                                 const std::string& what) {
-  const auto& m = loop.model();
-  nlohmann::json doc = trace_header(file, mode, r.expansion, r.uses_wildcards, m);
+  nlohmann::json doc = header_of(loop, r, file, mode);
   doc["format"] = "xpmc-robot-trace";
   doc["profile"] = setup.profile_path.empty() ? nlohmann::json("kilobot") : nlohmann::json(setup.profile_path);
   doc["scenario"] = setup.scenario_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(setup.scenario_path);
@@ -310,9 +354,14 @@ nlohmann::json robot_trace_json(const RobotTrace& t, const kilobot::RobotLoop& l
     nlohmann::json j = input_json(loop, rec.input);
     j["tick"] = i + 1;
     j["status"] = model::to_string(rec.status);
-    j["choices"] = rec.status == model::StepStatus::halted ? nlohmann::json::array() : choices_json(m, rec.choice);
-    if (rec.status == model::StepStatus::error) j["error"] = error_json(m, rec.error);
-    j["configuration"] = m.to_text(colony_part(loop, after));
+    if (loop.is_fsm()) {
+      j["fsm"] = reaction_json(loop, rec);
+    } else {
+      const auto& m = loop.model();
+      j["choices"] = rec.status == model::StepStatus::halted ? nlohmann::json::array() : choices_json(m, rec.choice);
+      if (rec.status == model::StepStatus::error) j["error"] = error_json(m, rec.error);
+    }
+    j["configuration"] = loop.controller_text(after);
     j["led"] = kilobot::to_string(static_cast<kilobot::Colour>(after[loop.led_word()]));
     j["motion"] = kilobot::to_string(static_cast<kilobot::Motion>(after[loop.motion_word()]));
     j["sent"] = flagged(loop, after, loop.sendable(), loop.sent_word(0));
@@ -344,14 +393,29 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
   const std::string scenario = trace.at("scenario").is_null() ? "" : trace.at("scenario").get<std::string>();
   auto setup = read_robot_setup(profile == "kilobot" ? "" : profile, scenario, err);
   if (!setup) return kExitBadInput;
-  auto runnable = read_runnable(file, strict, expansion, err);
-  if (!runnable) return kExitBadInput;
+  const bool fsm = trace.contains("controller") && trace.at("controller") == "fsm";
+  if (fsm != names_fsm(file)) {
+    throw std::runtime_error(fsm ? "the trace is an FSM's: replay it with the FSM it names"
+                                 : "the trace is a colony's: replay it with its Lulu file");
+  }
+  auto controller = read_controller(file, strict, expansion, err);
+  if (!controller) return kExitBadInput;
+  const RunnableModel* runnable = controller->colony.get();
   model::Diagnostics d;
   if (trace.at("format") == "xpmc-swarm-trace") {
     if (!setup->scenario.swarm()) throw std::runtime_error("a swarm trace needs the scenario of a swarm");
-    auto models = swarm_models(*runnable, file, strict, setup->scenario, err);
-    if (!models) return kExitBadInput;
-    kilobot::SwarmLoop swarm(models->models, setup->profile, *mode, setup->scenario, d);
+    std::vector<kilobot::Controller> controllers;
+    std::optional<SwarmModels> models;
+    if (fsm) {
+      for (const auto& r : setup->scenario.robots) {
+        if (!r.leader) controllers.push_back(controller->controller());
+      }
+    } else {
+      models = swarm_models(*runnable, file, strict, setup->scenario, err);
+      if (!models) return kExitBadInput;
+      for (const auto* m : models->models) controllers.push_back({m, nullptr});
+    }
+    kilobot::SwarmLoop swarm(controllers, setup->profile, *mode, setup->scenario, d);
     if (d.has_errors()) {
       err << model::render(d, *setup->scenario_file);
       return kExitBadInput;
@@ -384,9 +448,15 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
                        trace_path, n, n == 1 ? "" : "s", file);
     return swarm.error_state(current) ? kExitViolated : kExitHolds;
   }
-  kilobot::RobotLoop loop(*runnable->compiled, setup->profile, *mode, setup->scenario, d);
+  kilobot::RobotLoop loop(controller->controller(), setup->profile, *mode, setup->scenario, d);
   if (d.has_errors()) {
-    err << model::render(d, setup->scenario_file ? *setup->scenario_file : *runnable->source);
+    if (setup->scenario_file) {
+      err << model::render(d, *setup->scenario_file);
+    } else if (runnable) {
+      err << model::render(d, *runnable->source);
+    } else {
+      for (const auto& x : d.all()) err << fmt::format("xpmc: error: {}\n", x.message);
+    }
     return kExitBadInput;
   }
   std::vector<std::uint32_t> current = loop.initial();

@@ -48,7 +48,8 @@ struct RobotTrace {
 RobotTrace rebuild_robot_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
                                kilobot::RobotLoop& loop);
 void print_robot_trace(const RobotTrace& trace, const kilobot::RobotLoop& loop, std::ostream& out);
-nlohmann::json robot_trace_json(const RobotTrace& trace, const kilobot::RobotLoop& loop, const RunnableModel& r,
+/// `r` is the colony as read (nullptr for an FSM, whose trace names it by `file`).
+nlohmann::json robot_trace_json(const RobotTrace& trace, const kilobot::RobotLoop& loop, const RunnableModel* r,
                                 const std::string& file, model::Mode mode, const RobotSetup& setup,
                                 const std::string& what);
 
@@ -71,7 +72,7 @@ struct SwarmTrace {
 SwarmTrace rebuild_swarm_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
                                kilobot::SwarmLoop& swarm);
 void print_swarm_trace(const SwarmTrace& trace, const kilobot::SwarmLoop& swarm, std::ostream& out);
-nlohmann::json swarm_trace_json(const SwarmTrace& trace, const kilobot::SwarmLoop& swarm, const RunnableModel& r,
+nlohmann::json swarm_trace_json(const SwarmTrace& trace, const kilobot::SwarmLoop& swarm, const RunnableModel* r,
                                 const std::string& file, model::Mode mode, const RobotSetup& setup,
                                 const std::string& what);
 

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "controller_input.hpp"
 #include "exit_codes.hpp"
 #include "robot_trace.hpp"
 #include "trace_format.hpp"
@@ -209,7 +210,9 @@ std::optional<std::size_t> parse_memory_size(const std::string& text) {
 
 CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
   CLI::App* cmd = app.add_subcommand("verify", "Explore every reachable configuration and check properties");
-  cmd->add_option("FILE", options.file, "Lulu file (.lulu)")->required();
+  cmd->add_option("FILE", options.file,
+                  "Lulu file (.lulu), FSM file (.toml, docs/fsm.md) or built-in FSM (fsm:segregation)")
+      ->required();
   cmd->add_option("--props", options.property_files, "Property file (docs/properties.md); may repeat");
   cmd->add_option("-p,--property", options.properties, "One property, as in a property file; may repeat");
   cmd->add_option("--mode", options.mode, "Semantics: lulu (as the Lulu simulators and firmware) or formal")
@@ -303,10 +306,12 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     }
     max_memory = *size;
   }
-  auto runnable = read_runnable(options.file, options.strict, options.expansion, err);
-  if (!runnable) return kExitBadInput;
-  const CompiledModel& m = *runnable->compiled;
-  const Context base{options.robot || !options.profile.empty() || !options.scenario.empty(), options.profile,
+  auto controller = read_controller(options.file, options.strict, options.expansion, err);
+  if (!controller) return kExitBadInput;
+  const bool fsm = controller->is_fsm();
+  RunnableModel* runnable = controller->colony.get();
+  // An FSM exists only in a robot's loop: every run is a robot's.
+  const Context base{fsm || options.robot || !options.profile.empty() || !options.scenario.empty(), options.profile,
                      options.scenario};
 
   // Property sources: every file, then every --property, else the defaults;
@@ -356,7 +361,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     add_source(fmt::format("<property {}>", i + 1), options.properties[i], false);
   }
   const bool defaults = parsed.empty();
-  if (defaults) add_source("<default properties>", "no_error; counts_fit(255);", false);
+  if (defaults) add_source("<default properties>", fsm ? "deadlock_free;" : "no_error; counts_fit(255);", false);
   if (bad) return kExitBadInput;
   std::size_t property_count = 0;
   for (const auto& s : parsed) property_count += s.properties.size();
@@ -385,21 +390,42 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       if (!run.setup) return kExitBadInput;
       model::Diagnostics d;
       if (run.setup->scenario.swarm()) {
-        run.followers = swarm_models(*runnable, options.file, options.strict, run.setup->scenario, err);
-        if (!run.followers) return kExitBadInput;
-        auto ss = std::make_unique<ex::SwarmSystem>(run.followers->models, run.setup->profile, *mode,
-                                                    run.setup->scenario, d);
+        std::vector<kilobot::Controller> controllers;
+        if (fsm) {
+          for (const auto& r : run.setup->scenario.robots) {
+            if (!r.leader) controllers.push_back(controller->controller());
+          }
+        } else {
+          run.followers = swarm_models(*runnable, options.file, options.strict, run.setup->scenario, err);
+          if (!run.followers) return kExitBadInput;
+          for (const auto* fm : run.followers->models) controllers.push_back({fm, nullptr});
+        }
+        auto ss = std::make_unique<ex::SwarmSystem>(controllers, run.setup->profile, *mode, run.setup->scenario, d);
         run.swarm_system = ss.get();
         run.system = std::move(ss);
       } else {
-        auto rs = std::make_unique<ex::RobotSystem>(m, run.setup->profile, *mode, run.setup->scenario, d);
+        auto rs = std::make_unique<ex::RobotSystem>(controller->controller(), run.setup->profile, *mode,
+                                                    run.setup->scenario, d);
         run.robot_system = rs.get();
         run.system = std::move(rs);
       }
-      err << model::render(d, run.setup->scenario_file ? *run.setup->scenario_file : *runnable->source);
+      if (run.setup->scenario_file) {
+        err << model::render(d, *run.setup->scenario_file);
+      } else if (runnable) {
+        err << model::render(d, *runnable->source);
+      } else if (controller->fsm_file) {
+        err << model::render(d, *controller->fsm_file);
+      } else {
+        for (const auto& x : d.all()) err << fmt::format("xpmc: error: {} [{}]\n", x.message, x.code);
+      }
       if (d.has_errors()) return kExitBadInput;
+    } else if (fsm) {
+      err << fmt::format("xpmc: error: {} is an FSM: it runs only in a robot's loop, so %colony properties do not "
+                         "apply to it\n",
+                         options.file);
+      return kExitBadInput;
     } else {
-      run.system = std::make_unique<ex::ColonySystem>(m, *mode);
+      run.system = std::make_unique<ex::ColonySystem>(*runnable->compiled, *mode);
     }
     for (const auto& p : parsed) {
       PropertySource src;
@@ -444,7 +470,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   if (!options.json) {
     out << fmt::format("verify {}: mode {}, {} search, count bound {}", options.file, options.mode, options.search,
                        options.count_bound);
-    if (runnable->uses_wildcards) {
+    if (runnable && runnable->uses_wildcards) {
       out << fmt::format(", wildcards {} over robots 0..{} (own id {})", model::to_string(runnable->expansion.flavour),
                          runnable->expansion.robots - 1, runnable->expansion.own_id);
     }
@@ -500,18 +526,19 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
 
   // Findings that are not properties: counts past the bound, and counts
   // past 255 (the firmware's uint8_t).
-  model::Stepper stepper(m, *mode);
+  std::optional<model::Stepper> stepper;
+  if (runnable) stepper.emplace(*runnable->compiled, *mode);
   // Evidence as a replayable trace and as text, for a colony or a robot.
   auto evidence_json = [&](const ex::Evidence& e) {
     if (swarm_system) {
-      return swarm_trace_json(rebuild_swarm_trace(e, graph, swarm_system->swarm()), swarm_system->swarm(), *runnable,
+      return swarm_trace_json(rebuild_swarm_trace(e, graph, swarm_system->swarm()), swarm_system->swarm(), runnable,
                               options.file, *mode, *setup, e.what);
     }
     if (robot_system) {
-      return robot_trace_json(rebuild_robot_trace(e, graph, robot_system->loop()), robot_system->loop(), *runnable,
+      return robot_trace_json(rebuild_robot_trace(e, graph, robot_system->loop()), robot_system->loop(), runnable,
                               options.file, *mode, *setup, e.what);
     }
-    return trace_json(rebuild(e, graph, stepper), *runnable, options.file, *mode, e.what);
+    return trace_json(rebuild(e, graph, *stepper), *runnable, options.file, *mode, e.what);
   };
   auto evidence_text = [&](const ex::Evidence& e, std::ostream& o) {
     if (swarm_system) {
@@ -519,13 +546,13 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     } else if (robot_system) {
       print_robot_trace(rebuild_robot_trace(e, graph, robot_system->loop()), robot_system->loop(), o);
     } else {
-      print_trace(rebuild(e, graph, stepper), m, o);
+      print_trace(rebuild(e, graph, *stepper), *runnable->compiled, o);
     }
   };
   auto evidence_steps = [&](const ex::Evidence& e) {
     return swarm_system   ? rebuild_swarm_trace(e, graph, swarm_system->swarm()).ticks.size()
            : robot_system ? rebuild_robot_trace(e, graph, robot_system->loop()).ticks.size()
-                          : rebuild(e, graph, stepper).steps.size();
+                          : rebuild(e, graph, *stepper).steps.size();
   };
   struct Finding {
     std::string kind, message;
@@ -645,8 +672,8 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
                                                     : fmt::format("scenario \"{}\"", setup->scenario.name));
     if (swarm_system) {
       const auto& sw = swarm_system->swarm();
-      out << fmt::format("\nswarm: {} robots ({} followers running the colony), {} links, messages heard {}",
-                         sw.robot_count(), sw.follower_count(), setup->scenario.links.size(),
+      out << fmt::format("\nswarm: {} robots ({} followers running the {}), {} links, messages heard {}",
+                         sw.robot_count(), sw.follower_count(), fsm ? "FSM" : "colony", setup->scenario.links.size(),
                          setup->scenario.hearing == kilobot::Hearing::always ? "in every tick"
                                                                              : "in any tick or not");
     }
@@ -705,7 +732,12 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     doc["mode"] = options.mode;
     doc["search"] = options.search;
     doc["count_bound"] = options.count_bound;
-    doc["expansion"] = trace_header(options.file, *mode, runnable->expansion, runnable->uses_wildcards, m)["expansion"];
+    if (runnable) {
+      doc["expansion"] =
+          trace_header(options.file, *mode, runnable->expansion, runnable->uses_wildcards, *runnable->compiled)["expansion"];
+    } else {
+      doc["controller"] = "fsm";
+    }
     doc["runs"] = std::move(json_runs);
     doc["properties"] = std::move(json_properties);
     doc["result"] = overall;

@@ -38,6 +38,25 @@ class Enumerated final : public Term {
   std::array<E, N> values_;
 };
 
+// An FSM's state or event: a word whose values have names.
+class Named final : public Term {
+ public:
+  Named(std::uint32_t word, std::int64_t first, std::vector<std::string> names)
+      : word_(word), first_(first), names_(std::move(names)) {}
+  std::int64_t value(std::span<const std::uint32_t> state) const override { return state[word_]; }
+  std::optional<std::int64_t> symbol(std::string_view name) const override {
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      if (names_[i] == name) return first_ + static_cast<std::int64_t>(i);
+    }
+    return std::nullopt;
+  }
+
+ private:
+  std::uint32_t word_;
+  std::int64_t first_;
+  std::vector<std::string> names_;
+};
+
 class Word final : public Term {
  public:
   explicit Word(std::vector<std::uint32_t> words) : words_(std::move(words)) {}
@@ -73,21 +92,32 @@ RobotSystem::RobotSystem(const model::CompiledModel& model, const kilobot::Profi
 
 RobotSystem::RobotSystem(const model::CompiledModel& model, const kilobot::Profile& profile, model::Mode mode,
                          const kilobot::Scenario& scenario, model::Diagnostics& diagnostics)
-    : loop_(model, profile, mode, scenario, diagnostics),
-      colony_(std::make_unique<ColonySystem>(model, mode, injections_of(loop_))) {
+    : RobotSystem(kilobot::Controller{&model, nullptr}, profile, mode, scenario, diagnostics) {}
+
+RobotSystem::RobotSystem(const kilobot::Controller& controller, const kilobot::Profile& profile, model::Mode mode,
+                         const kilobot::Scenario& scenario, model::Diagnostics& diagnostics)
+    : loop_(controller, profile, mode, scenario, diagnostics) {
+  if (controller.colony) colony_ = std::make_unique<ColonySystem>(*controller.colony, mode, injections_of(loop_));
   model::Diagnostics again;  // the same problems, already reported
-  probe_ = std::make_unique<kilobot::RobotLoop>(model, profile, mode, scenario, again);
+  probe_ = std::make_unique<kilobot::RobotLoop>(controller, profile, mode, scenario, again);
 }
 
 void RobotSystem::add_arriving(model::ObjectId object) {
   loop_.add_arriving(object);
   probe_->add_arriving(object);
-  colony_ = std::make_unique<ColonySystem>(loop_.model(), colony_->mode(), injections_of(loop_));
+  if (colony_) colony_ = std::make_unique<ColonySystem>(loop_.model(), colony_->mode(), injections_of(loop_));
 }
 
 std::vector<WordDomain> RobotSystem::domains() const {
-  std::vector<WordDomain> d = colony_->domains();
-  const std::uint32_t base = loop_.model().word_count();
+  std::vector<WordDomain> d;
+  if (colony_) {
+    d = colony_->domains();
+  } else {  // an FSM: its state and its latched event plus one
+    d.resize(2);
+    d[0].max = static_cast<std::uint32_t>(loop_.fsm().states.size() - 1);
+    d[1].max = static_cast<std::uint32_t>(loop_.fsm().events.size());
+  }
+  const std::uint32_t base = loop_.controller_words();
   d.resize(loop_.word_count());
   const auto max = loop_.extra_word_maxima();
   for (std::size_t i = 0; i < max.size(); ++i) d[base + i].max = max[i];
@@ -95,11 +125,13 @@ std::vector<WordDomain> RobotSystem::domains() const {
 }
 
 std::string RobotSystem::word_text(std::uint32_t word) const {
-  if (word < loop_.model().word_count()) return colony_->word_text(word);
+  if (!colony_ && word == 0) return "the FSM's state";
+  if (!colony_ && word == 1) return "the FSM's latched event";
+  if (word < loop_.controller_words()) return colony_->word_text(word);
   if (word == loop_.led_word()) return "the LED";
   if (word == loop_.motion_word()) return "the motion";
   if (word == loop_.halted_word()) return "the robot's halted flag";
-  const auto& objects = loop_.model().objects();
+  const auto& objects = loop_.object_names();
   for (std::size_t i = 0; i < loop_.receivable().size(); ++i) {
     if (word == loop_.received_word(i)) return fmt::format("whether {} arrived", objects[loop_.receivable()[i]]);
   }
@@ -128,7 +160,7 @@ std::unique_ptr<Term> RobotSystem::resolve(const Expr& atom, model::Diagnostics&
     const auto& objects = recv ? loop_.receivable() : loop_.sendable();
     std::vector<std::uint32_t> words;
     for (std::size_t i = 0; i < objects.size(); ++i) {
-      if (pattern_matches(atom.pattern, loop_.model().objects()[objects[i]])) {
+      if (pattern_matches(atom.pattern, loop_.object_names()[objects[i]])) {
         words.push_back(recv ? loop_.received_word(i) : loop_.sent_word(i));
       }
     }
@@ -139,7 +171,24 @@ std::unique_ptr<Term> RobotSystem::resolve(const Expr& atom, model::Diagnostics&
     }
     return std::make_unique<Word>(std::move(words));
   }
-  return colony_->resolve(atom, diagnostics);
+  if (colony_) return colony_->resolve(atom, diagnostics);
+  const kilobot::Fsm& fsm = loop_.fsm();
+  if (atom.op == Op::name && atom.text == "state") {
+    std::vector<std::string> names;
+    for (const auto& st : fsm.states) names.push_back(st.name);
+    return std::make_unique<Named>(0, 0, std::move(names));
+  }
+  if (atom.op == Op::name && atom.text == "event") {
+    std::vector<std::string> names{"none"};
+    for (const auto& ev : fsm.events) names.push_back(ev.name);
+    return std::make_unique<Named>(1, 0, std::move(names));
+  }
+  diagnostics.error("property-unknown-name", atom.range,
+                    fmt::format("unknown {} '{}': an FSM robot knows state and event (compared with their names), "
+                                "led, motion, quiet, recv[X] and sent[X]",
+                                atom.op == Op::count ? "count" : "name",
+                                atom.op == Op::count ? fmt::format("{}[{}]", atom.text, atom.pattern) : atom.text));
+  return nullptr;
 }
 
 }  // namespace xpmc::explorer

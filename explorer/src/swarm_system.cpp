@@ -52,14 +52,26 @@ class AllQuiet final : public Term {
 
 }  // namespace
 
+namespace {
+std::vector<kilobot::Controller> colonies(const std::vector<const model::CompiledModel*>& models) {
+  std::vector<kilobot::Controller> out;
+  for (const auto* m : models) out.push_back({m, nullptr});
+  return out;
+}
+}  // namespace
+
 SwarmSystem::SwarmSystem(std::vector<const model::CompiledModel*> models, const kilobot::Profile& profile,
                          model::Mode mode, const kilobot::Scenario& scenario, model::Diagnostics& diagnostics)
-    : swarm_(models, profile, mode, scenario, diagnostics) {
+    : SwarmSystem(colonies(models), profile, mode, scenario, diagnostics) {}
+
+SwarmSystem::SwarmSystem(std::vector<kilobot::Controller> controllers, const kilobot::Profile& profile,
+                         model::Mode mode, const kilobot::Scenario& scenario, model::Diagnostics& diagnostics)
+    : swarm_(controllers, profile, mode, scenario, diagnostics) {
   if (diagnostics.has_errors()) return;
   const kilobot::Scenario own = scenario.follower_part();
   for (std::size_t k = 0; k < swarm_.follower_count(); ++k) {
     model::Diagnostics again;
-    parts_.push_back(std::make_unique<RobotSystem>(*models[k], profile, mode, own, again));
+    parts_.push_back(std::make_unique<RobotSystem>(controllers[k], profile, mode, own, again));
     for (const auto& i : swarm_.loop(k).injections()) {
       if (i.agent == kilobot::Injection::kMessage) parts_.back()->add_arriving(i.object);
     }

@@ -24,16 +24,17 @@ bool matches(std::string_view pattern, std::string_view name) {
 
 constexpr std::size_t kMaxReceivable = 16;  // 2^16 message inputs per tick at most
 
-std::string names(const model::CompiledModel& m, const std::vector<ObjectId>& objects) {
+std::string names(const std::vector<std::string>& table, const std::vector<ObjectId>& objects) {
   std::string out;
-  for (ObjectId o : objects) out += (out.empty() ? "" : ", ") + m.objects()[o];
+  for (ObjectId o : objects) out += (out.empty() ? "" : ", ") + table[o];
   return out.empty() ? "nothing" : out;
 }
 
 }  // namespace
 
 RobotLoop::RobotLoop(const model::CompiledModel& model, const Profile& profile, model::Mode mode)
-    : model_(model), profile_(profile), stepper_(model, mode) {
+    : model_(&model), profile_(profile) {
+  stepper_.emplace(model, mode);
   model::Diagnostics d;
   resolve(Scenario{}, d);
   if (d.has_errors()) throw std::invalid_argument(d.all()[0].message);
@@ -41,14 +42,91 @@ RobotLoop::RobotLoop(const model::CompiledModel& model, const Profile& profile, 
 
 RobotLoop::RobotLoop(const model::CompiledModel& model, const Profile& profile, model::Mode mode,
                      const Scenario& scenario, model::Diagnostics& diagnostics)
-    : model_(model), profile_(profile), stepper_(model, mode) {
+    : model_(&model), profile_(profile) {
+  stepper_.emplace(model, mode);
   resolve(scenario, diagnostics);
 }
 
+RobotLoop::RobotLoop(const Controller& controller, const Profile& profile, model::Mode mode,
+                     const Scenario& scenario, model::Diagnostics& diagnostics)
+    : model_(controller.colony), fsm_(controller.fsm), profile_(profile) {
+  if ((model_ == nullptr) == (fsm_ == nullptr)) {
+    throw std::invalid_argument("a robot's loop runs either a colony or an FSM");
+  }
+  if (model_) stepper_.emplace(*model_, mode);
+  resolve(scenario, diagnostics);
+}
+
+bool RobotLoop::few_enough_messages(model::Diagnostics& d) const {
+  if (receivable_.size() <= kMaxReceivable) return true;
+  d.error("robot-too-many-messages", {},
+          fmt::format("{} objects can arrive in messages; at most {} are supported", receivable_.size(),
+                      kMaxReceivable));
+  return false;
+}
+
+const std::vector<std::string>& RobotLoop::object_names() const noexcept {
+  return fsm_ ? fsm_->objects : model_->objects();
+}
+
+std::optional<ObjectId> RobotLoop::find_object(std::string_view name) const {
+  if (!fsm_) return model_->find_object(name);
+  if (auto o = fsm_->find_object(name)) return static_cast<ObjectId>(*o);
+  return std::nullopt;
+}
+
+// What an FSM receives, sends and is answered (semantics.md section 8): the
+// objects of its message events, of its broadcasts, and its sensors, read
+// every tick. Its own words: the state and the latched event plus one.
+void RobotLoop::resolve_fsm(model::Diagnostics& d) {
+  const Fsm& f = *fsm_;
+  base_ = 2;
+  for (FsmObject o : f.receivable()) receivable_.push_back(static_cast<ObjectId>(o));
+  for (FsmObject o : f.sendable()) sendable_.push_back(static_cast<ObjectId>(o));
+  // A sensor reads what the profile's input module answers: the same
+  // request and answers a colony's input agent would get.
+  for (std::uint32_t i = 0; i < f.sensors.size(); ++i) {
+    const FsmSensor& sensor = f.sensors[i];
+    const std::string& request = f.objects[sensor.request];
+    const auto known = std::find_if(profile_.inputs.begin(), profile_.inputs.end(),
+                                    [&](const InputAnswer& in) { return in.request == request; });
+    if (known == profile_.inputs.end()) {
+      d.error("fsm-sensor", sensor.where,
+              fmt::format("the profile '{}' has no input module that answers '{}'", profile_.name, request));
+      continue;
+    }
+    Answerable ans{i, static_cast<ObjectId>(sensor.request), {}};
+    for (FsmObject o : sensor.responses) {
+      const std::string& response = f.objects[o];
+      const bool answered = std::any_of(known->responses.begin(), known->responses.end(),
+                                        [&](const std::string& p) { return matches(p, response); });
+      if (!answered) {
+        d.error("fsm-sensor", sensor.where,
+                fmt::format("the profile's input module never answers '{}' with '{}'", request, response));
+      }
+      ans.responses.push_back(static_cast<ObjectId>(o));
+    }
+    answerable_.push_back(std::move(ans));
+  }
+}
+
 void RobotLoop::resolve(const Scenario& scenario, model::Diagnostics& d) {
-  const auto& m = model_;
   scenario_ = scenario;
   if (scenario.delivery) profile_.delivery = *scenario.delivery;
+  if (fsm_) {
+    resolve_fsm(d);
+    if (!few_enough_messages(d)) return;
+  } else if (!resolve_colony(d)) {
+    return;
+  }
+  resolve_scenario(scenario, d);
+}
+
+// What a colony receives (the rhs of its `<I=>` rules), sends (the lhs of
+// its `<=O>` rules but e and END), is answered (its input agents' requests)
+// and shows (its motion and LED agents).
+bool RobotLoop::resolve_colony(model::Diagnostics& d) {
+  const auto& m = *model_;
   base_ = m.word_count();
   if (auto end = m.find_object(profile_.end_object)) end_ = *end;
   for (const auto& agent : m.agents()) {
@@ -71,12 +149,7 @@ void RobotLoop::resolve(const Scenario& scenario, model::Diagnostics& d) {
     std::sort(v->begin(), v->end());
     v->erase(std::unique(v->begin(), v->end()), v->end());
   }
-  if (receivable_.size() > kMaxReceivable) {
-    d.error("robot-too-many-messages", {},
-            fmt::format("{} objects can arrive in messages; at most {} are supported", receivable_.size(),
-                        kMaxReceivable));
-    return;
-  }
+  if (!few_enough_messages(d)) return false;
   // A message is a bitmask over object ids: an object that travels needs an id below the limit.
   for (const auto* v : {&receivable_, &sendable_}) {
     for (ObjectId o : *v) {
@@ -110,23 +183,35 @@ void RobotLoop::resolve(const Scenario& scenario, model::Diagnostics& d) {
     if (motion_agent_ < 0 && agent.name == profile_.motion_agent) motion_agent_ = static_cast<std::int32_t>(a);
     if (led_agent_ < 0 && agent.name == profile_.led_agent) led_agent_ = static_cast<std::int32_t>(a);
   }
+  for (const auto& o : profile_.motion_objects) {
+    if (auto id = m.find_object(o.object)) motion_objects_.emplace_back(*id, o.meaning);
+  }
+  for (const auto& o : profile_.led_objects) {
+    if (auto id = m.find_object(o.object)) led_objects_.emplace_back(*id, o.meaning);
+  }
+  return true;
+}
 
-  // The scenario, against what the colony can receive and be answered.
+// The scenario, against what the controller can receive and be answered.
+void RobotLoop::resolve_scenario(const Scenario& scenario, model::Diagnostics& d) {
+  const std::vector<std::string>& objects = object_names();
   auto receivable_bit = [&](const std::string& name, model::SourceRange where) -> std::optional<std::uint32_t> {
-    if (auto o = m.find_object(name)) {
+    if (auto o = find_object(name)) {
       auto it = std::find(receivable_.begin(), receivable_.end(), *o);
       if (it != receivable_.end()) return 1u << (it - receivable_.begin());
     }
     d.error("scenario-object", where,
-            fmt::format("'{}' cannot arrive: no <I=> rule of the colony takes it from in_global_env (it can "
-                        "receive {})",
-                        name, names(m, receivable_)));
+            fsm_ ? fmt::format("'{}' cannot arrive: no event of the FSM is raised by it (it can receive {})", name,
+                               names(objects, receivable_))
+                 : fmt::format("'{}' cannot arrive: no <I=> rule of the colony takes it from in_global_env (it can "
+                               "receive {})",
+                               name, names(objects, receivable_)));
     return std::nullopt;
   };
   auto answer_of = [&](const std::string& request, const std::string& response, model::SourceRange where,
                        std::vector<std::pair<std::size_t, ObjectId>>& out) {
-    const auto r = m.find_object(request);
-    const auto s = m.find_object(response);
+    const auto r = find_object(request);
+    const auto s = find_object(response);
     bool any = false;
     for (std::size_t i = 0; i < answerable_.size(); ++i) {
       if (!r || answerable_[i].request != *r) continue;
@@ -135,15 +220,16 @@ void RobotLoop::resolve(const Scenario& scenario, model::Diagnostics& d) {
       if (!s || std::find(rs.begin(), rs.end(), *s) == rs.end()) {
         d.error("scenario-answer", where,
                 fmt::format("the input module does not answer '{}' with '{}' (its answers: {})", request, response,
-                            names(m, rs)));
+                            names(objects, rs)));
         return;
       }
       out.emplace_back(i, *s);
     }
     if (!any) {
       d.error("scenario-answer", where,
-              fmt::format("no input agent of the colony asks '{}' (what the profile's input module answers)",
-                          request));
+              fsm_ ? fmt::format("no sensor of the FSM reads '{}'", request)
+                   : fmt::format("no input agent of the colony asks '{}' (what the profile's input module answers)",
+                                 request));
     }
   };
   if (scenario.message_sets) {
@@ -163,7 +249,7 @@ void RobotLoop::resolve(const Scenario& scenario, model::Diagnostics& d) {
     std::vector<std::pair<std::size_t, ObjectId>> kept;
     for (const auto& response : allowed) answer_of(request, response, scenario.where_answers, kept);
     for (auto& ans : answerable_) {
-      if (m.objects()[ans.request] != request) continue;
+      if (objects[ans.request] != request) continue;
       std::vector<ObjectId> restricted;
       for (ObjectId o : ans.responses) {
         if (std::any_of(kept.begin(), kept.end(), [&](const auto& k) { return k.second == o; })) restricted.push_back(o);
@@ -190,12 +276,6 @@ void RobotLoop::resolve(const Scenario& scenario, model::Diagnostics& d) {
   for (std::size_t i = 0; i < receivable_.size(); ++i) {
     if ((arriving >> i) & 1) injections_.push_back({Injection::kMessage, receivable_[i]});
   }
-  for (const auto& o : profile_.motion_objects) {
-    if (auto id = m.find_object(o.object)) motion_objects_.emplace_back(*id, o.meaning);
-  }
-  for (const auto& o : profile_.led_objects) {
-    if (auto id = m.find_object(o.object)) led_objects_.emplace_back(*id, o.meaning);
-  }
   words_ = base_ + 3 + static_cast<std::uint32_t>(receivable_.size() + sendable_.size());
   if (!sequence_.empty()) sequence_word_ = words_++;
   if (scenario.rate) window_word_ = words_++;
@@ -215,13 +295,31 @@ std::vector<std::uint32_t> RobotLoop::extra_word_maxima() const {
     max[window_word_ - base_] = scenario_.rate->per > 1 ? (1u << (scenario_.rate->per - 1)) - 1 : 0;
   }
   for (std::size_t i = 0; i < answerable_.size() && last_answer_word_ != kNoWord; ++i) {
-    max[last_answer_word(i) - base_] = static_cast<std::uint32_t>(model_.objects().size());
+    max[last_answer_word(i) - base_] = static_cast<std::uint32_t>(object_names().size());
   }
   return max;
 }
 
 std::vector<std::uint32_t> RobotLoop::initial() const {
-  std::vector<std::uint32_t> w(model_.initial().words);
+  if (fsm_) {
+    // The initial state, and the event the machine starts with; the LED, the
+    // motors and the message are what the initial state shows (a random
+    // motion of its is chosen only when a transition enters it).
+    std::vector<std::uint32_t> w(words_, 0);
+    w[0] = fsm_->initial;
+    w[1] = fsm_->initial_event ? *fsm_->initial_event + 1 : 0;
+    const FsmAction& a = fsm_->states[fsm_->initial].action;
+    if (a.led) w[led_word()] = static_cast<std::uint32_t>(*a.led);
+    if (a.motion.size() == 1) w[motion_word()] = a.motion[0].value;
+    if (a.broadcast) {
+      for (FsmObject o : *a.broadcast) {
+        auto it = std::find(sendable_.begin(), sendable_.end(), static_cast<ObjectId>(o));
+        if (it != sendable_.end()) w[sent_word(static_cast<std::size_t>(it - sendable_.begin()))] = 1;
+      }
+    }
+    return w;
+  }
+  std::vector<std::uint32_t> w(model_->initial().words);
   w.resize(words_, 0);  // LED off, motors stopped, running, nothing received or sent, the scenario at its start
   return w;
 }
@@ -254,7 +352,12 @@ void RobotLoop::add_arriving(ObjectId object) {
 // is the scenario's memory after this tick.
 void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& input,
                      std::span<const std::uint32_t> memory, Out out) {
-  const auto& m = model_;
+  if (fsm_) {
+    const std::uint32_t sent_begin = sent_word(0);
+    react(state, input, state.subspan(sent_begin, sendable_.size()), memory, out);
+    return;
+  }
+  const auto& m = *model_;
   std::copy(state.begin(), state.begin() + base_, scratch_.words.begin());
   // 1. messages: each object received increments in_global_env
   for (ObjectId r : input.received) ++scratch_.words[m.env_word(m.in_global_env(), r)];
@@ -306,13 +409,13 @@ void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& inpu
     out.records->push_back(std::move(rec));
   };
   // 4. one colony step; after halted or error the robot stops for good
-  const auto status = stepper_.enumerate(scratch_);
+  const auto status = stepper_->enumerate(scratch_);
   if (status == model::StepStatus::halted) {
     add(scratch_.words, static_cast<std::uint32_t>(Colour::green), static_cast<std::uint32_t>(Motion::stop), true,
         nullptr);
     return;
   }
-  for (const auto& s : stepper_.successors()) {
+  for (const auto& s : stepper_->successors()) {
     std::vector<std::uint32_t> w(s.words.begin(), s.words.end());
     if (s.status == model::StepStatus::error) {
       add(std::move(w), static_cast<std::uint32_t>(Colour::red), static_cast<std::uint32_t>(Motion::stop), false, &s);
@@ -337,6 +440,41 @@ void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& inpu
   }
 }
 
+// One tick of an FSM (semantics.md section 8, fsm.hpp) in the loop: the
+// messages and the sensors' answers of `input` go to the machine, whose
+// reactions set the LED, the motors and the message (unset: kept).
+void RobotLoop::react(std::span<const std::uint32_t> state, const TickInput& input,
+                      std::span<const std::uint32_t> sent, std::span<const std::uint32_t> memory, Out out) {
+  FsmStatus now{state[0], state[1] == 0 ? std::nullopt : std::optional<std::uint32_t>(state[1] - 1)};
+  std::vector<FsmObject> received(input.received.begin(), input.received.end());
+  std::vector<FsmObject> answers(fsm_->sensors.size(), 0);
+  for (const auto& [sensor, response] : input.answers) answers[sensor] = response;
+  const std::uint32_t received_mask = mask_of(input);
+  for (const FsmReaction& r : kilobot::react(*fsm_, now, received, answers)) {
+    std::vector<std::uint32_t> w(words_, 0);
+    w[0] = r.next.state;
+    w[1] = r.next.event ? *r.next.event + 1 : 0;
+    w[led_word()] = r.led ? static_cast<std::uint32_t>(*r.led) : state[led_word()];
+    w[motion_word()] = r.motion ? static_cast<std::uint32_t>(*r.motion) : state[motion_word()];
+    for (std::size_t i = 0; i < receivable_.size(); ++i) w[received_word(i)] = (received_mask >> i) & 1;
+    for (std::size_t i = 0; i < sendable_.size(); ++i) {
+      w[sent_word(i)] = r.broadcast ? (std::binary_search(r.broadcast->begin(), r.broadcast->end(),
+                                                          static_cast<FsmObject>(sendable_[i]))
+                                           ? 1
+                                           : 0)
+                                    : sent[i];
+    }
+    std::copy(memory.begin(), memory.end(), w.begin() + sent_word(0) + static_cast<std::uint32_t>(sendable_.size()));
+    if (std::find(out.states->begin(), out.states->end(), w) != out.states->end()) continue;
+    out.states->push_back(std::move(w));
+    TickRecord rec;
+    rec.input = input;
+    rec.fsm_transition = r.transition;
+    if (r.last_message) rec.fsm_last_message = static_cast<ObjectId>(*r.last_message);
+    out.records->push_back(std::move(rec));
+  }
+}
+
 // Every answer combination for one set of arriving messages. `fixed` gives
 // a sequence tick's answers; unless `answers_free`, a request answered
 // before gets its last answer again (a slow environment while the robot is
@@ -348,9 +486,11 @@ void RobotLoop::inputs(std::span<const std::uint32_t> state, const std::vector<O
   std::vector<std::vector<ObjectId>> options;
   for (std::size_t i = 0; i < answerable_.size(); ++i) {
     const auto& ans = answerable_[i];
-    const auto& agent = model_.agents()[ans.agent];
-    const auto* slots = state.data() + agent.first_slot;
-    if (std::find(slots, slots + agent.capacity, ans.request) == slots + agent.capacity) continue;
+    if (model_) {  // an FSM reads its sensors every tick; a colony's input agent must hold the request
+      const auto& agent = model_->agents()[ans.agent];
+      const auto* slots = state.data() + agent.first_slot;
+      if (std::find(slots, slots + agent.capacity, ans.request) == slots + agent.capacity) continue;
+    }
     std::vector<ObjectId> opts = ans.responses;
     if (fixed) {
       for (const auto& [k, response] : fixed->answers) {
@@ -464,13 +604,18 @@ bool RobotLoop::quiet(std::span<const std::uint32_t> state) {
 }
 
 std::string RobotLoop::input_text(const TickInput& input) const {
-  std::string out = fmt::format("received {{{}}}", names(model_, input.received));
+  const auto& objects = object_names();
+  std::string out = fmt::format("received {{{}}}", names(objects, input.received));
   if (input.received.empty()) out = "nothing received";
   for (const auto& [a, response] : input.answers) {
     for (const auto& ans : answerable_) {
       if (ans.agent == a && std::find(ans.responses.begin(), ans.responses.end(), response) != ans.responses.end()) {
-        out += fmt::format(", {} answered {} -> {}", model_.agents()[a].name, model_.objects()[ans.request],
-                           model_.objects()[response]);
+        if (fsm_) {
+          out += fmt::format(", sensor {} -> {}", objects[ans.request], objects[response]);
+        } else {
+          out += fmt::format(", {} answered {} -> {}", model_->agents()[a].name, objects[ans.request],
+                             objects[response]);
+        }
         break;
       }
     }
@@ -478,15 +623,25 @@ std::string RobotLoop::input_text(const TickInput& input) const {
   return out;
 }
 
-std::string RobotLoop::state_text(std::span<const std::uint32_t> state) const {
+std::string RobotLoop::controller_text(std::span<const std::uint32_t> state) const {
+  if (fsm_) {
+    std::string out = fmt::format("state {}", fsm_->states[state[0]].name);
+    out += state[1] == 0 ? ", no event" : fmt::format(", event {}", fsm_->events[state[1] - 1].name);
+    return out;
+  }
   model::Configuration c{{state.begin(), state.begin() + base_}};
-  std::string out = model_.to_text(c);
+  return model_->to_text(c);
+}
+
+std::string RobotLoop::state_text(std::span<const std::uint32_t> state) const {
+  const auto& objects = object_names();
+  std::string out = controller_text(state);
   out += fmt::format(" | led {} motion {}", to_string(static_cast<Colour>(state[led_word()])),
                      to_string(static_cast<Motion>(state[motion_word()])));
-  auto list = [&](const std::vector<ObjectId>& objects, std::uint32_t first) {
+  auto list = [&](const std::vector<ObjectId>& list_objects, std::uint32_t first) {
     std::string s;
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-      if (state[first + i] != 0) s += (s.empty() ? "" : " ") + model_.objects()[objects[i]];
+    for (std::size_t i = 0; i < list_objects.size(); ++i) {
+      if (state[first + i] != 0) s += (s.empty() ? "" : " ") + objects[list_objects[i]];
     }
     return s;
   };

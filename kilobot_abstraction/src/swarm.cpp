@@ -23,7 +23,19 @@ constexpr std::size_t kMaxIncoming = 8;  // 2^8 ways to hear the links into one 
 
 }  // namespace
 
+namespace {
+std::vector<Controller> colonies(const std::vector<const model::CompiledModel*>& models) {
+  std::vector<Controller> out;
+  for (const auto* m : models) out.push_back({m, nullptr});
+  return out;
+}
+}  // namespace
+
 SwarmLoop::SwarmLoop(std::vector<const model::CompiledModel*> models, const Profile& profile, model::Mode mode,
+                     const Scenario& scenario, model::Diagnostics& diagnostics)
+    : SwarmLoop(colonies(models), profile, mode, scenario, diagnostics) {}
+
+SwarmLoop::SwarmLoop(std::vector<Controller> models, const Profile& profile, model::Mode mode,
                      const Scenario& scenario, model::Diagnostics& diagnostics)
     : scenario_(scenario) {
   delivery_ = scenario.delivery.value_or(profile.delivery);
@@ -44,7 +56,7 @@ SwarmLoop::SwarmLoop(std::vector<const model::CompiledModel*> models, const Prof
   }
   for (std::size_t k = 0; k < models.size(); ++k) {
     model::Diagnostics again;  // the same problems for every follower: reported once
-    loops_.push_back(std::make_unique<RobotLoop>(*models[k], profile, mode, own, k == 0 ? diagnostics : again));
+    loops_.push_back(std::make_unique<RobotLoop>(models[k], profile, mode, own, k == 0 ? diagnostics : again));
     offsets_.push_back(words_);
     words_ += loops_.back()->word_count();
   }
@@ -54,22 +66,21 @@ SwarmLoop::SwarmLoop(std::vector<const model::CompiledModel*> models, const Prof
     last_word_.push_back(delivery_ == Delivery::changed_only ? words_++ : RobotLoop::kNoWord);
     const auto to = static_cast<std::size_t>(follower_of_[link.to]);
     RobotLoop& receiver = *loops_[to];
-    const auto& m = receiver.model();
     std::vector<ObjectId> objects;
     if (scenario.robots[link.from].leader) {
       for (const auto& name : scenario.robots[link.from].sends) {
-        if (auto o = m.find_object(name)) {
+        if (auto o = receiver.find_object(name)) {
           objects.push_back(*o);
         } else {
           diagnostics.error("swarm-message", scenario.robots[link.from].where,
-                            fmt::format("leader {} sends '{}', which the colony of robot {} does not know", link.from,
-                                        name, link.to));
+                            fmt::format("leader {} sends '{}', which the {} of robot {} does not know", link.from,
+                                        name, receiver.is_fsm() ? "FSM" : "colony", link.to));
         }
       }
     } else {
       const RobotLoop& sender = *loops_[static_cast<std::size_t>(follower_of_[link.from])];
       for (ObjectId s : sender.sendable()) {
-        if (auto o = m.find_object(sender.model().objects()[s])) objects.push_back(*o);
+        if (auto o = receiver.find_object(sender.object_names()[s])) objects.push_back(*o);
       }
     }
     for (ObjectId o : objects) receiver.add_arriving(o);
@@ -131,7 +142,7 @@ bool SwarmLoop::message(std::span<const std::uint32_t> state, std::size_t link, 
   for (std::size_t i = 0; i < sender.sendable().size(); ++i) {
     if (s[sender.sent_word(i)] == 0) continue;
     code |= 1u << i;
-    if (auto o = receiver.model().find_object(sender.model().objects()[sender.sendable()[i]])) objects.push_back(*o);
+    if (auto o = receiver.find_object(sender.object_names()[sender.sendable()[i]])) objects.push_back(*o);
   }
   return code != 0;
 }

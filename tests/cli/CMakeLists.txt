@@ -1,4 +1,4 @@
-xpmc_test(cli_test SOURCES check_command_test.cpp simulate_command_test.cpp verify_command_test.cpp verify_robot_test.cpp LIBS xpmc_cli_commands nlohmann_json::nlohmann_json)
+xpmc_test(cli_test SOURCES check_command_test.cpp diff_command_test.cpp simulate_command_test.cpp verify_command_test.cpp verify_robot_test.cpp LIBS xpmc_cli_commands nlohmann_json::nlohmann_json)
 
 # The binary itself: exit codes as docs/cli.md promises them.
 set(example ${PROJECT_SOURCE_DIR}/examples/light_follower.lulu)
@@ -28,3 +28,12 @@ add_test(NAME cli.export_promela_missing_file_exits_2 COMMAND ${CMAKE_COMMAND} -
          -DARGS=export|promela|/nonexistent/file.lulu -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 add_test(NAME cli.export_without_format_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc> -DARGS=export
          -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+# xpmc diff: 1 when the controllers differ (the segregation colony and the paper's FSM), 0 when equal
+add_test(NAME cli.diff_colony_fsm_exits_1 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
+         -DARGS=diff|${PROJECT_SOURCE_DIR}/examples/segregation.lulu|fsm:segregation|--no-latency|-e|branching
+         -DEXPECT=1 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME cli.diff_fsm_file_builtin_exits_0 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
+         -DARGS=diff|${PROJECT_SOURCE_DIR}/examples/fsm/segregation.toml|fsm:segregation -DEXPECT=0
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+add_test(NAME cli.diff_unknown_fsm_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
+         -DARGS=diff|fsm:segregation|fsm:nosuch -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)

@@ -4,6 +4,7 @@ xpmc_test(explorer_test
   SOURCES
     check_test.cpp
     explore_test.cpp
+    fsm_system_test.cpp
     property_parser_test.cpp
     robot_system_test.cpp
     segregation_test.cpp

@@ -167,4 +167,34 @@ inline NaiveCount naive_reachable(const model::CompiledModel& m, model::Mode mod
   return n;
 }
 
+// A plain breadth-first search over `expand` into a std::set (SwarmLoop or
+// RobotLoop); the transitions are the distinct successors of every state,
+// as the explorer counts them.
+struct Naive {
+  std::size_t states = 0, transitions = 0;
+  std::vector<std::vector<std::uint32_t>> all;
+};
+template <typename Loop>
+inline Naive naive(Loop& loop, std::size_t cap = 10000) {
+  std::set<std::vector<std::uint32_t>> seen{loop.initial()};
+  std::vector<std::vector<std::uint32_t>> queue{loop.initial()};
+  Naive n;
+  for (std::size_t i = 0; i < queue.size() && seen.size() <= cap; ++i) {
+    const std::vector<std::uint32_t> state = queue[i];
+    loop.expand(state);
+    n.transitions += loop.successor_count();
+    std::vector<std::vector<std::uint32_t>> next;
+    for (std::size_t k = 0; k < loop.successor_count(); ++k) {
+      next.emplace_back(loop.successor(k).begin(), loop.successor(k).end());
+    }
+    for (auto& w : next) {
+      if (seen.insert(w).second) queue.push_back(std::move(w));
+    }
+  }
+  n.states = seen.size();
+  n.all = queue;
+  return n;
+}
+
+
 }  // namespace xpmc::testing

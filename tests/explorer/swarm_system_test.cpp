@@ -19,6 +19,8 @@ namespace {
 namespace ex = xpmc::explorer;
 namespace kb = xpmc::kilobot;
 namespace xt = xpmc::testing;
+using xt::naive;
+using xt::Naive;
 using xpmc::model::Diagnostics;
 using xpmc::model::Mode;
 using xpmc::model::SourceFile;
@@ -146,35 +148,6 @@ std::unique_ptr<Swarm> make(const std::vector<const char*>& followers, const std
   s->system = std::make_unique<ex::SwarmSystem>(s->models, kb::builtin_profile(), Mode::lulu, s->scenario, d);
   EXPECT_FALSE(d.has_errors()) << d.all().front().message;
   return s;
-}
-
-// A plain breadth-first search over `expand` into a std::set (SwarmLoop or
-// RobotLoop); the transitions are the distinct successors of every state,
-// as the explorer counts them.
-struct Naive {
-  std::size_t states = 0, transitions = 0;
-  std::vector<Words> all;
-};
-template <typename Loop>
-Naive naive(Loop& loop, std::size_t cap = 10000) {
-  std::set<Words> seen{loop.initial()};
-  std::vector<Words> queue{loop.initial()};
-  Naive n;
-  for (std::size_t i = 0; i < queue.size() && seen.size() <= cap; ++i) {
-    const Words state = queue[i];
-    loop.expand(state);
-    n.transitions += loop.successor_count();
-    std::vector<Words> next;
-    for (std::size_t k = 0; k < loop.successor_count(); ++k) {
-      next.emplace_back(loop.successor(k).begin(), loop.successor(k).end());
-    }
-    for (auto& w : next) {
-      if (seen.insert(w).second) queue.push_back(std::move(w));
-    }
-  }
-  n.states = seen.size();
-  n.all = queue;
-  return n;
 }
 
 ex::ExploreOptions small_bound() {

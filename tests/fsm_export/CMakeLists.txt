@@ -21,3 +21,7 @@ xpmc_test(lts_test
     branching_test.cpp
   LIBS xpmc::fsm_export)
 
+# The controller diff: the segregation colony against the paper's FSM, with
+# the differences pinned, and FSMs that become equivalent when the
+# environment is slow.
+xpmc_test(controller_diff_test SOURCES controller_diff_test.cpp LIBS xpmc::fsm_export xpmc::explorer)

@@ -1,8 +1,9 @@
 // One robot in its control loop as a transition system: a state is the
 // colony's configuration with the LED, the motors, the halted flag, what
 // arrived in the last tick and the message being sent
-// (kilobot_abstraction/robot.hpp), one transition per tick. Atoms: the
-// colony's counts, `led` (off, red, green, blue, white), `motion` (stop,
+// (kilobot_abstraction/robot.hpp), one transition per tick. The robot runs
+// an XP colony or an event-driven FSM. Atoms: the colony's counts (an FSM:
+// `state` and `event`, compared with their names), `led` (off, red, green, blue, white), `motion` (stop,
 // straight, left, right), `recv[X]` (X arrived in the last tick) and
 // `sent[X]` (the robot broadcasts X), `quiet` (a tick without messages
 // would change nothing).
@@ -24,9 +25,13 @@ class RobotSystem final : public TransitionSystem {
   /// Inputs as `scenario` allows; problems go to `diagnostics`.
   RobotSystem(const model::CompiledModel& model, const kilobot::Profile& profile, model::Mode mode,
               const kilobot::Scenario& scenario, model::Diagnostics& diagnostics);
+  /// A colony or an FSM in the loop.
+  RobotSystem(const kilobot::Controller& controller, const kilobot::Profile& profile, model::Mode mode,
+              const kilobot::Scenario& scenario, model::Diagnostics& diagnostics);
 
   const kilobot::RobotLoop& loop() const noexcept { return loop_; }
   kilobot::RobotLoop& loop() noexcept { return loop_; }
+  /// The colony's system (only for a colony).
   const ColonySystem& colony() const noexcept { return *colony_; }
   /// A message object neighbours may send although no `<I=>` rule takes
   /// it (a robot in a swarm): it lands in in_global_env all the same.

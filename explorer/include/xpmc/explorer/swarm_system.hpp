@@ -20,6 +20,9 @@ class SwarmSystem final : public TransitionSystem {
   /// `models[k]` is follower k's compiled colony; each must outlive the system.
   SwarmSystem(std::vector<const model::CompiledModel*> models, const kilobot::Profile& profile, model::Mode mode,
               const kilobot::Scenario& scenario, model::Diagnostics& diagnostics);
+  /// Followers running colonies or FSMs, one controller each.
+  SwarmSystem(std::vector<kilobot::Controller> controllers, const kilobot::Profile& profile, model::Mode mode,
+              const kilobot::Scenario& scenario, model::Diagnostics& diagnostics);
 
   kilobot::SwarmLoop& swarm() noexcept { return swarm_; }
   const kilobot::SwarmLoop& swarm() const noexcept { return swarm_; }

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "xpmc/kilobot_abstraction/fsm.hpp"
 #include "xpmc/kilobot_abstraction/profile.hpp"
 #include "xpmc/kilobot_abstraction/scenario.hpp"
 #include "xpmc/model/compiled.hpp"
@@ -20,9 +21,18 @@
 
 namespace xpmc::kilobot {
 
+/// What runs in a robot's loop: an XP colony (a colony or a swarm of one
+/// colony, the robot's own) or an event-driven FSM (fsm.hpp). Exactly one
+/// is set; it must outlive the loop.
+struct Controller {
+  const model::CompiledModel* colony = nullptr;
+  const Fsm* fsm = nullptr;
+};
+
 /// An input the robot's loop puts into the colony: a response the input
 /// module may leave in `agent`, or a message object that may arrive in
-/// in_global_env (agent == kMessage).
+/// in_global_env (agent == kMessage). For an FSM, `agent` is the index of
+/// the sensor (Fsm::sensors) and objects are the FSM's.
 struct Injection {
   static constexpr std::uint32_t kMessage = 0xffffffffu;
   std::uint32_t agent = kMessage;
@@ -36,12 +46,17 @@ struct TickInput {
   std::vector<std::pair<std::uint32_t, model::ObjectId>> answers;  // (agent, response)
 };
 
-/// How a successor came about: the tick's inputs and the colony's step.
+/// How a successor came about: the tick's inputs and the colony's step
+/// (or the FSM's reaction).
 struct TickRecord {
   TickInput input;
   model::StepStatus status = model::StepStatus::finished;  // halted: the colony halted this tick
-  std::vector<model::AgentChoice> choice;                  // empty when halted
+  std::vector<model::AgentChoice> choice;                  // empty when halted, and for an FSM
   model::StepError error;
+  // An FSM: the transition that fired (none: nothing changed) and the
+  // received object taken as the last message.
+  std::optional<std::uint32_t> fsm_transition;
+  std::optional<model::ObjectId> fsm_last_message;
 };
 
 class RobotLoop {
@@ -56,8 +71,23 @@ class RobotLoop {
             const Scenario& scenario, model::Diagnostics& diagnostics);
   /// Free inputs; problems throw std::invalid_argument.
   RobotLoop(const model::CompiledModel& model, const Profile& profile, model::Mode mode);
+  /// A colony or an FSM in the loop (`mode` matters only for a colony).
+  RobotLoop(const Controller& controller, const Profile& profile, model::Mode mode, const Scenario& scenario,
+            model::Diagnostics& diagnostics);
 
-  const model::CompiledModel& model() const noexcept { return model_; }
+  bool is_fsm() const noexcept { return fsm_ != nullptr; }
+  /// The colony (only when !is_fsm()).
+  const model::CompiledModel& model() const noexcept { return *model_; }
+  /// The FSM (only when is_fsm()).
+  const Fsm& fsm() const noexcept { return *fsm_; }
+  Controller controller() const noexcept { return {model_, fsm_}; }
+  /// The names of the controller's objects, by ObjectId (the colony's
+  /// alphabet, or the FSM's objects), and the id of a name.
+  const std::vector<std::string>& object_names() const noexcept;
+  std::optional<model::ObjectId> find_object(std::string_view name) const;
+  /// The words the controller itself keeps, before the loop's: the colony's
+  /// configuration, or the FSM's state and latched event (plus one; 0: none).
+  std::uint32_t controller_words() const noexcept { return base_; }
   const Profile& profile() const noexcept { return profile_; }
   const Scenario& scenario() const noexcept { return scenario_; }
 
@@ -122,8 +152,11 @@ class RobotLoop {
   bool quiet(std::span<const std::uint32_t> state);
 
   bool error_state(std::span<const std::uint32_t> state) const {
-    return state[model_.status_word()] == static_cast<std::uint32_t>(model::RunStatus::error);
+    return model_ && state[model_->status_word()] == static_cast<std::uint32_t>(model::RunStatus::error);
   }
+  /// The controller's part of a state as text: the colony's configuration,
+  /// or the FSM's state and latched event.
+  std::string controller_text(std::span<const std::uint32_t> state) const;
   std::string state_text(std::span<const std::uint32_t> state) const;
   std::string input_text(const TickInput& input) const;
 
@@ -142,6 +175,12 @@ class RobotLoop {
     std::vector<TickRecord>* records;
   };
   void resolve(const Scenario& scenario, model::Diagnostics& d);
+  bool resolve_colony(model::Diagnostics& d);
+  bool few_enough_messages(model::Diagnostics& d) const;
+  void resolve_fsm(model::Diagnostics& d);
+  void resolve_scenario(const Scenario& scenario, model::Diagnostics& d);
+  void react(std::span<const std::uint32_t> state, const TickInput& input, std::span<const std::uint32_t> sent,
+             std::span<const std::uint32_t> memory, Out out);
   void tick(std::span<const std::uint32_t> state, const TickInput& input, std::span<const std::uint32_t> memory,
             Out out);
   void inputs(std::span<const std::uint32_t> state, const std::vector<model::ObjectId>& received,
@@ -149,10 +188,11 @@ class RobotLoop {
   std::vector<model::ObjectId> objects_of(std::uint32_t mask) const;
   std::uint32_t mask_of(const TickInput& input) const;
 
-  const model::CompiledModel& model_;
+  const model::CompiledModel* model_ = nullptr;
+  const Fsm* fsm_ = nullptr;
   Profile profile_;
   Scenario scenario_;
-  model::Stepper stepper_;
+  std::optional<model::Stepper> stepper_;
   std::uint32_t base_ = 0, words_ = 0;
   std::uint32_t sequence_word_ = kNoWord, window_word_ = kNoWord, last_answer_word_ = kNoWord;
   std::vector<model::ObjectId> receivable_, sendable_;

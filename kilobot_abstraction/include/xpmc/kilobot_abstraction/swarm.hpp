@@ -32,6 +32,11 @@ class SwarmLoop {
   /// outlive the loop. Problems go to `diagnostics`.
   SwarmLoop(std::vector<const model::CompiledModel*> models, const Profile& profile, model::Mode mode,
             const Scenario& scenario, model::Diagnostics& diagnostics);
+  /// Followers running colonies or FSMs (one controller each, in follower
+  /// order); a colony follower and an FSM follower hear each other's
+  /// messages by object name.
+  SwarmLoop(std::vector<Controller> controllers, const Profile& profile, model::Mode mode, const Scenario& scenario,
+            model::Diagnostics& diagnostics);
 
   const Scenario& scenario() const noexcept { return scenario_; }
   std::size_t robot_count() const noexcept { return scenario_.robots.size(); }

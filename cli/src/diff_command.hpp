@@ -1,0 +1,44 @@
+// `xpmc diff A B`: compares two robot controllers in their Kilobot loops
+// (each a colony, an FSM file or a built-in FSM): strong and branching
+// bisimulation and trace equivalence of their LTSs, with the shortest
+// distinguishing trace run on both sides and a distinguishing formula
+// checked on both; their sizes before and after minimisation; a latency
+// table per input class; and all of it again under each assumed
+// environment (`--assume`). docs/diff.md.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "model_input.hpp"
+
+namespace xpmc::cli {
+
+struct DiffOptions {
+  std::string a, b;
+  std::vector<std::string> equivalences;  // strong, branching, trace, all; empty: all
+  std::string observe = "led,motion,sent";
+  std::string mode = "lulu";
+  std::string profile;                  // a profile file; empty: the built-in one
+  std::string scenario;                 // a scenario file (one robot); empty: free inputs
+  std::vector<std::string> assume;      // scenario files, or "slow"
+  std::uint64_t max_states = 1u << 22;  // robot states per side
+  bool no_latency = false;
+  bool json = false;
+  bool strict = false;
+  std::string write_lts;                // a directory for the LTSs (.aut), as built and minimised
+  ExpansionOptions expansion{};
+};
+
+CLI::App* add_diff_command(CLI::App& app, DiffOptions& options);
+
+/// Exit code: 0 equivalent under every equivalence checked (with the
+/// loops as given), 1 not equivalent under one, 2 bad input, 3 none says
+/// "not equivalent" but one is inconclusive.
+int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err);
+
+}  // namespace xpmc::cli
