@@ -4,6 +4,7 @@
 #include <fstream>
 #include <ostream>
 #include <sstream>
+#include <tuple>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -302,13 +303,11 @@ int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
         }
         return true;
       };
-      for (auto [side, loop] : {std::pair{"a", &la}, std::pair{"b", &lb}}) {
-        const fe::ControllerLts c = fe::controller_lts(*loop, diff.observe, diff.max_states);
-        if (!write(fmt::format("{}.aut", side), c.lts)) return kExitBadInput;
-        for (auto e : diff.equivalences) {
-          try {
-            if (!write(fmt::format("{}.{}.aut", side, fe::to_string(e)), fe::minimise(c.lts, e))) return kExitBadInput;
-          } catch (const std::runtime_error&) {
+      for (auto [side, lts, size] : {std::tuple{"a", &part.lts_a, &part.a}, std::tuple{"b", &part.lts_b, &part.b}}) {
+        if (!write(fmt::format("{}.aut", side), lts->lts)) return kExitBadInput;
+        for (const auto& m : size->minimised) {
+          if (m.quotient && !write(fmt::format("{}.{}.aut", side, fe::to_string(m.equivalence)), *m.quotient)) {
+            return kExitBadInput;
           }
         }
       }

@@ -15,18 +15,6 @@ namespace {
 
 using Words = std::vector<std::uint32_t>;
 
-struct WordsHash {
-  std::size_t operator()(const Words& w) const noexcept {
-    std::uint64_t h = 0x9e3779b97f4a7c15ull;
-    for (auto x : w) h = (h ^ x) * 0x100000001b3ull;
-    return static_cast<std::size_t>(h ^ (h >> 29));
-  }
-};
-
-bool same_observation(const kilobot::RobotLoop& loop, const Words& a, const Words& b, const Observe& observe) {
-  return observation_label(loop, a, observe) == observation_label(loop, b, observe);
-}
-
 // The message objects a loop can receive, by name.
 std::vector<std::string> receivable_names(const kilobot::RobotLoop& loop) {
   std::vector<std::string> out;
@@ -76,7 +64,7 @@ class Settler {
     }
     // the graph under the held input, from the layer's states
     const auto heard = heard_of(loop_, held);
-    std::unordered_map<Words, std::uint32_t, WordsHash> index;
+    std::unordered_map<Words, std::uint32_t, kilobot::StateWordsHash> index;
     std::vector<Words> states;
     std::vector<std::vector<std::uint32_t>> succ;
     std::vector<bool> changes;  // some tick from the state changes an observable
@@ -389,8 +377,10 @@ std::vector<LatencyRow> latency_table(kilobot::RobotLoop& a, kilobot::RobotLoop&
 
 DiffPart diff_controllers(kilobot::RobotLoop& a, kilobot::RobotLoop& b, const DiffOptions& options) {
   DiffPart part;
-  ControllerLts la = controller_lts(a, options.observe, options.max_states);
-  ControllerLts lb = controller_lts(b, options.observe, options.max_states);
+  part.lts_a = controller_lts(a, options.observe, options.max_states);
+  part.lts_b = controller_lts(b, options.observe, options.max_states);
+  const ControllerLts& la = part.lts_a;
+  const ControllerLts& lb = part.lts_b;
   auto size_of = [&](const ControllerLts& c) {
     SideSize s;
     s.robot_states = c.robot_states.size();
@@ -399,13 +389,14 @@ DiffPart diff_controllers(kilobot::RobotLoop& a, kilobot::RobotLoop& b, const Di
     s.lts_transitions = c.lts.transition_count();
     s.complete = c.complete;
     for (Equivalence e : options.equivalences) {
-      SideSize::Minimised m{e, 0, 0, false};
+      SideSize::Minimised m{e, 0, 0, false, std::nullopt};
       if (c.complete) {
         try {
-          const Lts q = minimise(c.lts, e);
+          Lts q = minimise(c.lts, e);
           m.states = q.state_count();
           m.transitions = q.transition_count();
           m.done = true;
+          m.quotient = std::move(q);
         } catch (const std::runtime_error&) {
           m.done = false;
         }

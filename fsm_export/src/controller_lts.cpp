@@ -8,16 +8,6 @@
 
 namespace xpmc::fsm_export {
 
-namespace {
-
-struct WordsHash {
-  std::size_t operator()(const std::vector<std::uint32_t>& w) const noexcept {
-    std::uint64_t h = 0x9e3779b97f4a7c15ull;
-    for (auto x : w) h = (h ^ x) * 0x100000001b3ull;
-    return static_cast<std::size_t>(h ^ (h >> 29));
-  }
-};
-
 bool same_observation(const kilobot::RobotLoop& loop, std::span<const std::uint32_t> a,
                       std::span<const std::uint32_t> b, const Observe& observe) {
   if (observe.led && a[loop.led_word()] != b[loop.led_word()]) return false;
@@ -30,8 +20,6 @@ bool same_observation(const kilobot::RobotLoop& loop, std::span<const std::uint3
   // halting shows (a green LED), but is also a change of its own
   return a[loop.halted_word()] == b[loop.halted_word()];
 }
-
-}  // namespace
 
 std::string observation_label(const kilobot::RobotLoop& loop, std::span<const std::uint32_t> state,
                               const Observe& observe) {
@@ -71,7 +59,7 @@ std::string input_label(const kilobot::RobotLoop& loop, const kilobot::TickInput
 ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe, std::size_t max_states) {
   ControllerLts out;
   LtsBuilder builder;
-  std::unordered_map<std::vector<std::uint32_t>, std::uint32_t, WordsHash> index;
+  std::unordered_map<std::vector<std::uint32_t>, std::uint32_t, kilobot::StateWordsHash> index;
   std::deque<std::uint32_t> queue;
   auto robot_state = [&](std::vector<std::uint32_t> w) -> std::optional<std::uint32_t> {
     auto it = index.find(w);

@@ -11,14 +11,6 @@ namespace {
 
 using model::ObjectId;
 
-struct WordsHash {
-  std::size_t operator()(const std::vector<std::uint32_t>& w) const noexcept {
-    std::uint64_t h = 0x9e3779b97f4a7c15ull;
-    for (auto x : w) h = (h ^ x) * 0x100000001b3ull;
-    return static_cast<std::size_t>(h ^ (h >> 29));
-  }
-};
-
 constexpr std::size_t kMaxIncoming = 8;  // 2^8 ways to hear the links into one follower
 
 }  // namespace
@@ -226,7 +218,7 @@ model::StepStatus SwarmLoop::expand(std::span<const std::uint32_t> state) {
     }
   }
   // The product.
-  std::unordered_set<std::vector<std::uint32_t>, WordsHash> seen;
+  std::unordered_set<std::vector<std::uint32_t>, StateWordsHash> seen;
   std::vector<std::size_t> pick(loops_.size(), 0);
   std::vector<std::uint32_t> next(words_);
   for (;;) {

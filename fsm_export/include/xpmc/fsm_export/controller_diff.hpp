@@ -54,6 +54,7 @@ struct SideSize {
     Equivalence equivalence;
     std::size_t states = 0, transitions = 0;
     bool done = false;  // false: inconclusive (limit)
+    std::optional<Lts> quotient;  // when done
   };
   std::vector<Minimised> minimised;
   bool complete = true;
@@ -85,6 +86,7 @@ std::vector<LatencyRow> latency_table(kilobot::RobotLoop& a, kilobot::RobotLoop&
 struct DiffPart {
   std::string assumption;  // empty: the loops as given; else what was assumed (a scenario)
   SideSize a, b;
+  ControllerLts lts_a, lts_b;  // the LTSs compared
   std::vector<Verdict> verdicts;
   std::vector<LatencyRow> latencies;
 };

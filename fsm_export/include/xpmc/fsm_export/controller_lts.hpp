@@ -61,6 +61,10 @@ ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe,
 /// `out(led=red, motion=stop, sent={R})` (the parts Observe asks for).
 std::string observation_label(const kilobot::RobotLoop& loop, std::span<const std::uint32_t> state,
                               const Observe& observe);
+/// Whether two robot states show the same observation (what
+/// observation_label would print), compared word by word.
+bool same_observation(const kilobot::RobotLoop& loop, std::span<const std::uint32_t> a,
+                      std::span<const std::uint32_t> b, const Observe& observe);
 /// The label of a tick's input action: `in(G,R)` (objects sorted by name),
 /// `in(R,answer=S_all)` with the answers' objects; empty for a tick where nothing
 /// arrived and nothing was answered.

@@ -21,6 +21,15 @@
 
 namespace xpmc::kilobot {
 
+/// A hash of a state's words (robot and swarm states in hash containers).
+struct StateWordsHash {
+  std::size_t operator()(const std::vector<std::uint32_t>& w) const noexcept {
+    std::uint64_t h = 0x9e3779b97f4a7c15ull;
+    for (auto x : w) h = (h ^ x) * 0x100000001b3ull;
+    return static_cast<std::size_t>(h ^ (h >> 29));
+  }
+};
+
 /// What runs in a robot's loop: an XP colony (a colony or a swarm of one
 /// colony, the robot's own) or an event-driven FSM (fsm.hpp). Exactly one
 /// is set; it must outlive the loop.
