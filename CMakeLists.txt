@@ -25,6 +25,7 @@ add_subdirectory(model)
 add_subdirectory(kilobot_abstraction)
 add_subdirectory(explorer)
 add_subdirectory(fsm_export)
+add_subdirectory(smt)
 add_subdirectory(cli)
 
 if(XPMC_BUILD_TESTS)

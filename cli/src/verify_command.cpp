@@ -23,6 +23,7 @@
 #include "xpmc/explorer/property.hpp"
 #include "xpmc/explorer/robot_system.hpp"
 #include "xpmc/explorer/swarm_system.hpp"
+#include "xpmc/smt/bmc.hpp"
 
 namespace xpmc::cli {
 
@@ -176,6 +177,52 @@ std::string file_stem(const std::string& text) {
   return out.empty() ? "property" : out;
 }
 
+// A trace the SMT engine found (already replayed through model::Stepper)
+// in the form the explicit engine's traces take.
+Trace from_smt(const smt::Trace& t) {
+  Trace out;
+  out.configurations = t.configurations;
+  for (std::size_t i = 0; i < t.steps.size(); ++i) {
+    TraceStep step;
+    step.status = t.steps[i].status;
+    step.choice = t.steps[i].choice;
+    step.error = t.steps[i].error;
+    step.after = t.configurations[i + 1];
+    out.steps.push_back(std::move(step));
+  }
+  out.terminal_loop = t.terminal;
+  if (t.terminal) out.loop_start = t.steps.size();
+  return out;
+}
+
+std::string smt_settings(const VerifyOptions& o) {
+  return fmt::format("bounded model checking to depth {} with {} counts{}{}", o.depth,
+                     o.theory == "bv" ? "8-bit (uint8_t)" : "integer", o.induction ? ", k-induction" : "",
+                     o.query_time_limit > 0 ? fmt::format(", {} s per property", o.query_time_limit) : "");
+}
+
+// The head of one property's entry in the JSON report.
+nlohmann::json property_json(const model::SourceFile& file, const ex::Property& p, ex::Verdict verdict,
+                             const std::string& message, const std::string& engine) {
+  return {{"name", p.name},
+          {"kind", std::string(ex::to_string(p.kind))},
+          {"text", p.text},
+          {"source", fmt::format("{}:{}:{}", file.name(), p.range.begin.line, p.range.begin.column)},
+          {"verdict", std::string(ex::to_string(verdict))},
+          {"message", message},
+          {"engine", engine}};
+}
+
+nlohmann::json smt_result_json(const smt::Result& r) {
+  nlohmann::json j = {{"verdict", std::string(ex::to_string(r.verdict))},
+                      {"message", r.message},
+                      {"depth", r.depth},
+                      {"seconds", r.seconds}};
+  j["induction_k"] = r.induction_k ? nlohmann::json(*r.induction_k) : nlohmann::json(nullptr);
+  j["diameter"] = r.diameter ? nlohmann::json(*r.diameter) : nlohmann::json(nullptr);
+  return j;
+}
+
 }  // namespace
 
 std::optional<std::size_t> parse_memory_size(const std::string& text) {
@@ -240,6 +287,18 @@ CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
   cmd->add_option("--profile", options.profile, "Control-alphabet profile file (TOML, docs/kilobot.md); implies --robot");
   cmd->add_option("--scenario", options.scenario,
                   "Scenario file restricting the robot's inputs (TOML, docs/kilobot.md); implies --robot");
+  cmd->add_option("--engine", options.engine,
+                  "explicit (enumerate every state), smt (Z3: bounded model checking, k-induction) or both "
+                  "(and fail loudly when their verdicts disagree)")
+      ->check(CLI::IsMember({"explicit", "smt", "both"}));
+  cmd->add_option("--depth", options.depth, "SMT: check paths of up to this many steps")->check(CLI::Range(0u, 100000u));
+  cmd->add_flag("--induction", options.induction,
+                "SMT: try k-induction on invariants BMC leaves open, which proves them for every depth");
+  cmd->add_option("--theory", options.theory, "SMT: counts as int (unbounded) or bv (8 bits, wrapping as uint8_t)")
+      ->check(CLI::IsMember({"int", "bv"}));
+  cmd->add_option("--query-time-limit", options.query_time_limit,
+                  "SMT: seconds of solver time per property; past it the property is inconclusive")
+      ->check(CLI::NonNegativeNumber);
   add_expansion_options(cmd, options.expansion);
   return cmd;
 }
@@ -442,6 +501,19 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     }
   }
   if (bad) return kExitBadInput;
+  const bool use_smt = options.engine != "explicit";
+  if (use_smt) {
+    for (const auto& run : runs) {
+      if (!run.context.robot) continue;
+      err << fmt::format("xpmc: error: --engine {} checks a colony or P swarm on its own; the SMT encoding of the "
+                         "robot's control loop (--robot, --scenario, %robot, FSMs) is not written yet: use --engine "
+                         "explicit there\n",
+                         options.engine);
+      return kExitBadInput;
+    }
+  }
+  const smt::Theory theory = options.theory == "bv" ? smt::Theory::bitvector : smt::Theory::integer;
+  bool internal = false;  // an engine's internal error, or the engines disagree
 
   std::size_t violated = 0, inconclusive = 0, holds = 0;
   std::size_t trace_number = 0;
@@ -468,8 +540,13 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   nlohmann::json json_runs = nlohmann::json::array();
   nlohmann::json json_properties = nlohmann::json::array();
   if (!options.json) {
-    out << fmt::format("verify {}: mode {}, {} search, count bound {}", options.file, options.mode, options.search,
-                       options.count_bound);
+    if (options.engine == "smt") {
+      out << fmt::format("verify {}: mode {}, engine smt ({})", options.file, options.mode, smt_settings(options));
+    } else {
+      out << fmt::format("verify {}: mode {}, {} search, count bound {}", options.file, options.mode, options.search,
+                         options.count_bound);
+      if (options.engine == "both") out << fmt::format("; and engine smt ({})", smt_settings(options));
+    }
     if (runnable && runnable->uses_wildcards) {
       out << fmt::format(", wildcards {} over robots 0..{} (own id {})", model::to_string(runnable->expansion.flavour),
                          runnable->expansion.robots - 1, runnable->expansion.own_id);
@@ -486,6 +563,133 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     const bool robot = run.context.robot;
     const auto& setup = run.setup;
     const auto& sources = run.sources;
+
+  // The SMT engine on every source of this run: its results in source and
+  // property order, and its findings (the same model each time: kept once).
+  std::vector<std::pair<const PropertySource*, smt::Result>> smt_results;
+  std::vector<smt::Finding> smt_findings;
+  smt::Report smt_totals;
+  auto run_smt = [&]() -> int {
+    smt::Options so;
+    so.theory = theory;
+    so.depth = options.depth;
+    so.induction = options.induction;
+    so.query_time_limit = options.query_time_limit;
+    g_interrupted.store(false);
+    so.interrupt = &g_interrupted;
+    auto previous = std::signal(SIGINT, on_interrupt);
+    try {
+      for (const auto& src : sources) {
+        model::Diagnostics d;
+        auto report = smt::check(*runnable->compiled, *mode, src.properties, so, d);
+        err << model::render(d, *src.file);
+        if (!report) {
+          std::signal(SIGINT, previous);
+          return kExitBadInput;
+        }
+        for (auto& r : report->results) smt_results.emplace_back(&src, std::move(r));
+        if (smt_findings.empty()) smt_findings = std::move(report->findings);
+        smt_totals.depth = std::max(smt_totals.depth, report->depth);
+        smt_totals.solver_calls += report->solver_calls;
+        smt_totals.seconds += report->seconds;
+      }
+    } catch (const smt::InternalError& e) {
+      std::signal(SIGINT, previous);
+      err << fmt::format("xpmc: internal error: {} (please report)\n", e.what());
+      return kExitInternal;
+    }
+    std::signal(SIGINT, previous);
+    return kExitHolds;
+  };
+  auto smt_summary_json = [&]() {
+    return nlohmann::json{{"depth", options.depth},
+                          {"depth_reached", smt_totals.depth},
+                          {"theory", options.theory},
+                          {"induction", options.induction},
+                          {"query_time_limit", options.query_time_limit},
+                          {"solver_calls", smt_totals.solver_calls},
+                          {"seconds", smt_totals.seconds}};
+  };
+  auto smt_trace_json = [&](const smt::Trace& t, const std::string& what) {
+    return trace_json(from_smt(t), *runnable, options.file, *mode, what);
+  };
+
+  if (options.engine == "smt") {
+    if (const int code = run_smt(); code != kExitHolds) return code;
+    for (const auto& [src, r] : smt_results) {
+      if (r.verdict == ex::Verdict::violated) ++violated;
+      if (r.verdict == ex::Verdict::inconclusive) ++inconclusive;
+      if (r.verdict == ex::Verdict::holds) ++holds;
+    }
+    if (options.json) {
+      nlohmann::json doc;
+      doc["robot"] = nullptr;
+      doc["engine"] = "smt";
+      doc["exploration"] = nullptr;
+      doc["smt"] = smt_summary_json();
+      nlohmann::json fj = nlohmann::json::array();
+      for (const auto& f : smt_findings) {
+        nlohmann::json j = {{"kind", f.kind}, {"message", f.message}};
+        auto t = smt_trace_json(f.trace, f.message);
+        if (auto path = write_trace(t, f.kind); !path.empty()) j["trace_file"] = path;
+        j["trace"] = std::move(t);
+        fj.push_back(std::move(j));
+      }
+      doc["findings"] = std::move(fj);
+      nlohmann::json pj = nlohmann::json::array();
+      for (const auto& [src, r] : smt_results) {
+        const ex::Property& p = *r.property;
+        nlohmann::json j = property_json(*src->file, p, r.verdict, r.message, "smt");
+        j["smt"] = smt_result_json(r);
+        nlohmann::json ev = nlohmann::json::array();
+        if (r.evidence) {
+          auto t = smt_trace_json(*r.evidence, r.evidence_what);
+          nlohmann::json item = {{"what", r.evidence_what}};
+          if (auto path = write_trace(t, p.name.empty() ? p.text : p.name); !path.empty()) item["trace_file"] = path;
+          item["trace"] = std::move(t);
+          ev.push_back(std::move(item));
+        }
+        j["evidence"] = std::move(ev);
+        j["run"] = run_index;
+        json_properties.push_back(j);
+        pj.push_back(std::move(j));
+      }
+      doc["properties"] = std::move(pj);
+      json_runs.push_back(std::move(doc));
+      continue;
+    }
+    if (runs.size() > 1) out << fmt::format("\n== run {} of {}: the colony alone ==", run_index + 1, runs.size());
+    out << fmt::format("\nsmt: encoded {} to depth {}, {} solver calls in {:.3f} s\n",
+                       runnable->compiled->kind() == model::ModelKind::colony ? "the colony" : "the P swarm",
+                       smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
+    for (const auto& f : smt_findings) {
+      out << fmt::format("\n{}: {}\n    a shortest path there:\n", f.kind, f.message);
+      print_trace(from_smt(f.trace), *runnable->compiled, out);
+      const auto path = write_trace(smt_trace_json(f.trace, f.message), f.kind);
+      if (!path.empty()) out << fmt::format("    trace written to {}\n", path);
+    }
+    out << "\n";
+    for (const auto& [src, r] : smt_results) {
+      const ex::Property& p = *r.property;
+      const std::string label = p.name.empty() ? p.text : fmt::format("{}: {}", p.name, p.text);
+      const std::string verdict =
+          r.verdict == ex::Verdict::violated ? "VIOLATED" : std::string(ex::to_string(r.verdict));
+      out << fmt::format("{:<13} {}\n    {}\n", verdict, label, r.message);
+      if (r.evidence) {
+        if (r.verdict == ex::Verdict::violated) {
+          out << fmt::format("    {}:\n", r.evidence_what);
+          print_trace(from_smt(*r.evidence), *runnable->compiled, out);
+        } else {
+          const std::size_t n = r.evidence->steps.size();
+          out << fmt::format("    witness: {} ({} step{})\n", r.evidence_what, n, n == 1 ? "" : "s");
+        }
+        const auto path = write_trace(smt_trace_json(*r.evidence, r.evidence_what), p.name.empty() ? p.text : p.name);
+        if (!path.empty()) out << fmt::format("    trace written to {}\n", path);
+      }
+    }
+    continue;
+  }
+
   ex::ExploreOptions eo;
   eo.order = options.search == "dfs" ? ex::SearchOrder::dfs : ex::SearchOrder::bfs;
   eo.max_states = options.max_states;
@@ -581,6 +785,31 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
                        system.word_text(result.internal_error->word));
   }
 
+  // Both engines: the SMT verdict beside each explicit one. Where one is
+  // inconclusive the other decides; where both decide they must agree.
+  std::vector<const smt::Result*> smt_of(results.size(), nullptr);
+  std::vector<std::string> disagreements;
+  if (options.engine == "both") {
+    if (const int code = run_smt(); code != kExitHolds) return code;
+    for (std::size_t i = 0; i < results.size() && i < smt_results.size(); ++i) {
+      auto& r = results[i].second;
+      const smt::Result& s = smt_results[i].second;
+      smt_of[i] = &s;
+      if (r.verdict != ex::Verdict::inconclusive && s.verdict != ex::Verdict::inconclusive && r.verdict != s.verdict) {
+        disagreements.push_back(fmt::format("the engines disagree on '{}': explicit says {} ({}), smt says {} ({})",
+                                            r.property->name.empty() ? r.property->text : r.property->name,
+                                            ex::to_string(r.verdict), r.message, ex::to_string(s.verdict),
+                                            s.message));
+      } else if (r.verdict == ex::Verdict::inconclusive && s.verdict != ex::Verdict::inconclusive) {
+        r.verdict = s.verdict;
+        r.message = "smt: " + s.message + " (explicit: " + r.message + ")";
+        r.evidence.clear();
+      }
+    }
+    for (const auto& d : disagreements) err << "xpmc: internal error: " << d << " (please report)\n";
+    if (!disagreements.empty()) internal = true;
+  }
+
   for (const auto& [src, r] : results) {
     if (r.verdict == ex::Verdict::violated) ++violated;
     if (r.verdict == ex::Verdict::inconclusive) ++inconclusive;
@@ -625,15 +854,11 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     }
     doc["findings"] = std::move(fj);
     nlohmann::json pj = nlohmann::json::array();
-    for (const auto& [src, r] : results) {
+    for (std::size_t index = 0; index < results.size(); ++index) {
+      const auto& [src, r] = results[index];
       const ex::Property& p = *r.property;
-      nlohmann::json j = {{"name", p.name},
-                          {"kind", std::string(ex::to_string(p.kind))},
-                          {"text", p.text},
-                          {"source", fmt::format("{}:{}:{}", src->file->name(), p.range.begin.line,
-                                                 p.range.begin.column)},
-                          {"verdict", std::string(ex::to_string(r.verdict))},
-                          {"message", r.message}};
+      nlohmann::json j = property_json(*src->file, p, r.verdict, r.message, options.engine);
+      if (smt_of[index]) j["smt"] = smt_result_json(*smt_of[index]);
       if (r.latency) {
         j["latency"] = {{"p_states", r.latency->p_states},
                         {"min", r.latency->min ? nlohmann::json(*r.latency->min) : nlohmann::json(nullptr)},
@@ -648,12 +873,22 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
         item["trace"] = std::move(t);
         ev.push_back(std::move(item));
       }
+      if (r.evidence.empty() && smt_of[index] && smt_of[index]->evidence && r.verdict == smt_of[index]->verdict) {
+        const smt::Result& sr = *smt_of[index];
+        auto t = smt_trace_json(*sr.evidence, sr.evidence_what);
+        nlohmann::json item = {{"what", sr.evidence_what}, {"engine", "smt"}};
+        if (auto path = write_trace(t, p.name.empty() ? p.text : p.name); !path.empty()) item["trace_file"] = path;
+        item["trace"] = std::move(t);
+        ev.push_back(std::move(item));
+      }
       j["evidence"] = std::move(ev);
       j["run"] = run_index;
       json_properties.push_back(j);
       pj.push_back(std::move(j));
     }
     doc["properties"] = std::move(pj);
+    doc["engine"] = options.engine;
+    if (options.engine == "both") doc["smt"] = smt_summary_json();
     json_runs.push_back(std::move(doc));
     continue;
   }
@@ -700,11 +935,31 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     }
   }
   out << "\n";
-  for (const auto& [src, r] : results) {
+  if (options.engine == "both") {
+    out << fmt::format("smt: encoded {} to depth {}, {} solver calls in {:.3f} s\n",
+                       runnable->compiled->kind() == model::ModelKind::colony ? "the colony" : "the P swarm",
+                       smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
+  }
+  for (std::size_t index = 0; index < results.size(); ++index) {
+    const auto& [src, r] = results[index];
     const ex::Property& p = *r.property;
     const std::string label = p.name.empty() ? p.text : fmt::format("{}: {}", p.name, p.text);
     const std::string verdict = r.verdict == ex::Verdict::violated ? "VIOLATED" : std::string(ex::to_string(r.verdict));
     out << fmt::format("{:<13} {}\n    {}\n", verdict, label, r.message);
+    if (const smt::Result* sr = smt_of[index]) {
+      out << fmt::format("    smt: {}: {}\n", ex::to_string(sr->verdict), sr->message);
+      if (r.evidence.empty() && sr->evidence && sr->verdict == r.verdict) {
+        if (r.verdict == ex::Verdict::violated) {
+          out << fmt::format("    {}:\n", sr->evidence_what);
+          print_trace(from_smt(*sr->evidence), *runnable->compiled, out);
+        } else {
+          const std::size_t n = sr->evidence->steps.size();
+          out << fmt::format("    witness: {} ({} step{})\n", sr->evidence_what, n, n == 1 ? "" : "s");
+        }
+        const auto path = write_trace(smt_trace_json(*sr->evidence, sr->evidence_what), p.name.empty() ? p.text : p.name);
+        if (!path.empty()) out << fmt::format("    trace written to {}\n", path);
+      }
+    }
     for (const auto& e : r.evidence) {
       // A counterexample is printed step by step; a witness of what holds
       // in one line (its steps go to --trace-dir and --json).
@@ -723,13 +978,14 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   }  // runs
 
   const std::string overall = violated ? "violated" : inconclusive ? "inconclusive" : "holds";
-  const int code = violated ? kExitViolated : inconclusive ? kExitInconclusive : kExitHolds;
+  const int code = internal ? kExitInternal : violated ? kExitViolated : inconclusive ? kExitInconclusive : kExitHolds;
   if (options.json) {
     nlohmann::json doc;
     doc["format"] = "xpmc-verify";
     doc["version"] = 2;
     doc["file"] = options.file;
     doc["mode"] = options.mode;
+    doc["engine"] = options.engine;
     doc["search"] = options.search;
     doc["count_bound"] = options.count_bound;
     if (runnable) {
@@ -745,6 +1001,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     return code;
   }
   out << fmt::format("\n{}: {} hold, {} violated, {} inconclusive\n", overall, holds, violated, inconclusive);
+  if (internal) out << "INTERNAL ERROR: the engines disagree (see above)\n";
   return code;
 }
 

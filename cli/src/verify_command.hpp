@@ -34,13 +34,19 @@ struct VerifyOptions {
   std::string profile;                      // a profile file (implies --robot); empty: the built-in one
   std::string scenario;                     // a scenario file (implies --robot); empty: free inputs
   ExpansionOptions expansion{};
+  std::string engine = "explicit";          // explicit, smt or both
+  std::uint32_t depth = 20;                 // SMT: the BMC bound
+  bool induction = false;                   // SMT: k-induction
+  std::string theory = "int";               // SMT: int or bv
+  double query_time_limit = 0;              // SMT: seconds per property; 0: none
 };
 
 CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options);
 
 /// Exit code: 0 every property holds, 1 one is violated, 2 bad input, 3
 /// none is violated but one is inconclusive (a limit or the count bound
-/// was reached first).
+/// was reached first), 4 an internal error (the engines disagree, or a
+/// trace the SMT engine found does not replay).
 int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& err);
 
 /// Parses a memory size such as `512M`, `2G`, `1048576`, `64KiB`.

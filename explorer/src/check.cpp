@@ -41,15 +41,6 @@ std::optional<Builtin> builtin_named(std::string_view name) {
   return std::nullopt;
 }
 
-bool is_temporal(Op op) {
-  switch (op) {
-    case Op::EX: case Op::AX: case Op::EF: case Op::AF: case Op::EG: case Op::AG: case Op::EU: case Op::AU:
-      return true;
-    default:
-      return false;
-  }
-}
-
 // A bound formula: a typed tree over the parsed one.
 struct Node {
   Op op = Op::truth;

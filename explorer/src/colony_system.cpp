@@ -192,8 +192,8 @@ std::string ColonySystem::word_text(std::uint32_t word) const {
   return fmt::format("word {}", word);
 }
 
-std::unique_ptr<Term> ColonySystem::resolve(const Expr& atom, model::Diagnostics& diagnostics) const {
-  const auto& m = model_;
+std::optional<ColonyAtom> resolve_colony_atom(const model::CompiledModel& m, const Expr& atom,
+                                             model::Diagnostics& diagnostics) {
   auto colony_named = [&](std::string_view name) -> std::optional<std::uint32_t> {
     for (std::uint32_t c = 0; c < m.colonies().size(); ++c) {
       if (m.colonies()[c].name == name) return c;
@@ -203,23 +203,21 @@ std::unique_ptr<Term> ColonySystem::resolve(const Expr& atom, model::Diagnostics
   if (atom.op == Op::name) {
     const auto dot = atom.text.find('.');
     if (dot != std::string::npos && atom.text.substr(dot + 1) == "halted") {
-      if (auto c = colony_named(atom.text.substr(0, dot))) {
-        return std::make_unique<WordSum>(std::vector<std::uint32_t>{m.halted_word(*c)});
-      }
+      if (auto c = colony_named(atom.text.substr(0, dot))) return ColonyAtom{ColonyAtom::Kind::colony_halted, *c, {}};
       diagnostics.error("property-unknown-colony", atom.range,
                         fmt::format("the model has no colony '{}'", atom.text.substr(0, dot)));
-      return nullptr;
+      return std::nullopt;
     }
     diagnostics.error("property-unknown-name", atom.range,
                       fmt::format("unknown name '{}': a colony model knows counts such as AGENT[object] and "
                                   "env[object], the names halted, error, deadlock, terminal, running and "
                                   "status, and COLONY.halted",
                                   atom.text));
-    return nullptr;
+    return std::nullopt;
   }
   if (atom.op != Op::count) {
     diagnostics.error("property-internal", atom.range, "not an atom");
-    return nullptr;
+    return std::nullopt;
   }
 
   std::vector<bool> match(m.objects().size(), false);
@@ -231,15 +229,13 @@ std::unique_ptr<Term> ColonySystem::resolve(const Expr& atom, model::Diagnostics
   if (!any) {
     diagnostics.error("property-unknown-object", atom.range,
                       fmt::format("no object of the model matches '{}'", atom.pattern));
-    return nullptr;
+    return std::nullopt;
   }
 
   auto env_count = [&](EnvId env) {
-    std::vector<std::uint32_t> words;
-    for (ObjectId o = 0; o < m.objects().size(); ++o) {
-      if (match[o] && o != m.elementary_of(env)) words.push_back(m.env_word(env, o));
-    }
-    return std::make_unique<WordSum>(std::move(words));
+    std::vector<bool> counted = match;
+    counted[m.elementary_of(env)] = false;  // never counted in an environment
+    return ColonyAtom{ColonyAtom::Kind::environment, env, std::move(counted)};
   };
   const std::string& where = atom.text;
   if (where == "global_env") return env_count(m.global_env());
@@ -253,7 +249,7 @@ std::unique_ptr<Term> ColonySystem::resolve(const Expr& atom, model::Diagnostics
     if (!colony) {
       diagnostics.error("property-unknown-colony", atom.range,
                         fmt::format("the model has no colony '{}'", where.substr(0, dot)));
-      return nullptr;
+      return std::nullopt;
     }
     local = std::string_view(where).substr(dot + 1);
   }
@@ -262,7 +258,7 @@ std::unique_ptr<Term> ColonySystem::resolve(const Expr& atom, model::Diagnostics
       if (m.colonies().size() != 1) {
         diagnostics.error("property-ambiguous", atom.range,
                           "this swarm has several colonies: say whose env, as COLONY.env[...]");
-        return nullptr;
+        return std::nullopt;
       }
       colony = 0;
     }
@@ -281,16 +277,37 @@ std::unique_ptr<Term> ColonySystem::resolve(const Expr& atom, model::Diagnostics
                              : fmt::format("the model has no agent '{}' (nor is it env, global_env, "
                                            "in_global_env or out_global_env)",
                                            local));
-    return nullptr;
+    return std::nullopt;
   }
   if (agents.size() > 1) {
     diagnostics.error("property-ambiguous", atom.range,
                       fmt::format("agent '{}' is in colonies {}: say which, as COLONY.{}[...]", local,
                                   colony_names(m, owners), local));
-    return nullptr;
+    return std::nullopt;
   }
-  const auto& agent = m.agents()[agents.front()];
-  return std::make_unique<AgentCount>(agent.first_slot, agent.capacity, std::move(match));
+  return ColonyAtom{ColonyAtom::Kind::agent, agents.front(), std::move(match)};
+}
+
+std::unique_ptr<Term> ColonySystem::resolve(const Expr& atom, model::Diagnostics& diagnostics) const {
+  const auto& m = model_;
+  auto resolved = resolve_colony_atom(m, atom, diagnostics);
+  if (!resolved) return nullptr;
+  switch (resolved->kind) {
+    case ColonyAtom::Kind::colony_halted:
+      return std::make_unique<WordSum>(std::vector<std::uint32_t>{m.halted_word(resolved->index)});
+    case ColonyAtom::Kind::environment: {
+      std::vector<std::uint32_t> words;
+      for (ObjectId o = 0; o < m.objects().size(); ++o) {
+        if (resolved->objects[o]) words.push_back(m.env_word(resolved->index, o));
+      }
+      return std::make_unique<WordSum>(std::move(words));
+    }
+    case ColonyAtom::Kind::agent: {
+      const auto& agent = m.agents()[resolved->index];
+      return std::make_unique<AgentCount>(agent.first_slot, agent.capacity, std::move(resolved->objects));
+    }
+  }
+  return nullptr;
 }
 
 }  // namespace xpmc::explorer

@@ -654,4 +654,13 @@ std::vector<Directive> take_directives(std::string& text) {
   return out;
 }
 
+bool is_temporal(Op op) noexcept {
+  switch (op) {
+    case Op::EX: case Op::AX: case Op::EF: case Op::AF: case Op::EG: case Op::AG: case Op::EU: case Op::AU:
+      return true;
+    default:
+      return false;
+  }
+}
+
 }  // namespace xpmc::explorer

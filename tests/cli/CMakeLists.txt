@@ -1,4 +1,4 @@
-xpmc_test(cli_test SOURCES check_command_test.cpp diff_command_test.cpp simulate_command_test.cpp verify_command_test.cpp verify_robot_test.cpp LIBS xpmc_cli_commands nlohmann_json::nlohmann_json)
+xpmc_test(cli_test SOURCES check_command_test.cpp diff_command_test.cpp simulate_command_test.cpp verify_command_test.cpp verify_robot_test.cpp verify_smt_test.cpp LIBS xpmc_cli_commands nlohmann_json::nlohmann_json)
 
 # The binary itself: exit codes as docs/cli.md promises them.
 set(example ${PROJECT_SOURCE_DIR}/examples/light_follower.lulu)

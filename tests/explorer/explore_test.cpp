@@ -140,17 +140,6 @@ constexpr const char* kToggles = R"(pi = {
 // apply, AG_1 takes it first, and AG_2 finds it gone: error. The error
 // successor is the initial configuration marked error: 2 states, 1
 // transition.
-constexpr const char* kConflict = R"(pi = {
-    A = {x};
-    e = e;
-    f = f;
-    n = 1;
-    env = {x};
-    B = {AG_1, AG_2};
-        AG_1 = ({e}; < e<->x >);
-        AG_2 = ({e}; < e<->x >);
-}
-)";
 
 TEST(Explore, HandAnalysedToggles) {
   auto r = xpmc::workload::load_text("toggles.lulu", kToggles);
@@ -194,7 +183,7 @@ TEST(Explore, HandAnalysedGrowthStopsAtTheCountBound) {
 }
 
 TEST(Explore, HandAnalysedConflictIsAnErrorState) {
-  auto r = xpmc::workload::load_text("conflict.lulu", kConflict);
+  auto r = xpmc::workload::load_text("conflict.lulu", xt::kConflict);
   ex::ColonySystem system(*r->compiled, Mode::lulu);
   const auto result = ex::explore(system, {});
   EXPECT_TRUE(result.complete());
@@ -338,7 +327,7 @@ TEST(Explore, AgreesWithANaiveSearchOnGeneratedColonies) {
 TEST(Explore, DomainAnalysisBoundsClosedEnvironments) {
   // conflict: env holds one x and no rule swaps anything in against e, so
   // the count of x is at most 1 and the whole state packs into few bits
-  auto r = xpmc::workload::load_text("conflict.lulu", kConflict);
+  auto r = xpmc::workload::load_text("conflict.lulu", xt::kConflict);
   ex::ColonySystem system(*r->compiled, Mode::lulu);
   EXPECT_FALSE(system.env_unbounded()[0]);
   auto g = xpmc::workload::load_text("growth.lulu", xt::kGrowth);

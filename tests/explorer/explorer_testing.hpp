@@ -102,6 +102,20 @@ inline constexpr const char* kGrowth = R"(pi = {
 }
 )";
 
+/// Two agents race for the one x in env: both choose `e<->x`, and the
+/// second finds it gone, an error in the first step.
+inline constexpr const char* kConflict = R"(pi = {
+    A = {x};
+    e = e;
+    f = f;
+    n = 1;
+    env = {x};
+    B = {AG_1, AG_2};
+        AG_1 = ({e}; < e<->x >);
+        AG_2 = ({e}; < e<->x >);
+}
+)";
+
 /// Parses properties given as text; fails the test on any diagnostic.
 struct ParsedProperties {
   std::unique_ptr<model::SourceFile> file;

@@ -19,6 +19,21 @@ struct Injections {
   std::vector<std::pair<model::EnvId, model::ObjectId>> env_objects;     // (environment, object)
 };
 
+/// An atom of the property language resolved against a colony or P swarm:
+/// a count over some objects of one agent or one environment (`e` is never
+/// among an environment's), or a colony's halted flag. The explicit
+/// checker and the SMT encoding read atoms through this one resolution.
+struct ColonyAtom {
+  enum class Kind : std::uint8_t { agent, environment, colony_halted };
+  Kind kind = Kind::agent;
+  std::uint32_t index = 0;    // the agent, the environment or the colony
+  std::vector<bool> objects;  // per object: counted (not for colony_halted)
+};
+/// Resolves a count (`WHERE[PATTERN]`) or a name (`COLONY.halted`); reports
+/// why not at the atom's range and returns nothing when it cannot.
+std::optional<ColonyAtom> resolve_colony_atom(const model::CompiledModel& model, const Expr& atom,
+                                              model::Diagnostics& diagnostics);
+
 class ColonySystem final : public TransitionSystem {
  public:
   /// `model` must outlive the system. The domain analysis also counts what

@@ -50,6 +50,8 @@ enum class Op : std::uint8_t {
   AU,
 };
 std::string_view to_string(Op op) noexcept;
+/// A CTL operator (EX, AX, EF, AF, EG, AG, EU, AU).
+bool is_temporal(Op op) noexcept;
 
 /// A formula or term. Integer terms used where a formula is expected mean
 /// "> 0" (so `AG_1[c_R]` reads "AG_1 holds a c_R").

@@ -1,0 +1,10 @@
+# The SMT engine. Z3 is a private dependency: no Z3 type is in its headers.
+# It reads properties through explorer/'s property language and atoms.
+xpmc_module(smt
+  SOURCES
+    src/bmc.cpp
+    src/encoding.cpp
+    src/formula.cpp
+    src/replay.cpp
+  PUBLIC_DEPS xpmc::model xpmc::explorer
+  PRIVATE_DEPS PkgConfig::Z3)

@@ -1,0 +1,140 @@
+// The SMT engine: the step relation of semantics.md (sections 4-6, both
+// modes, colonies and P swarms) encoded for Z3, bounded model checking to a
+// depth k, incremental in k on one solver, and k-induction with simple-path
+// constraints. Every counterexample or witness Z3 gives is decoded into a
+// trace and replayed through model::Stepper before it is returned; a trace
+// that does not replay is an InternalError, never a result.
+//
+// Z3 stays behind this header: nothing of its API is part of xpmc's.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "xpmc/explorer/check.hpp"
+#include "xpmc/explorer/property.hpp"
+#include "xpmc/model/compiled.hpp"
+#include "xpmc/model/diagnostic.hpp"
+#include "xpmc/model/step.hpp"
+
+namespace xpmc::smt {
+
+/// How counts are encoded: unbounded integers, or 8-bit vectors that wrap
+/// as the firmware's uint8_t does (a step whose count wraps is flagged, and
+/// the state it reaches is not stepped from: the counts there are the
+/// robot's garbage, as a state past the explorer's count bound is unexplored).
+enum class Theory : std::uint8_t { integer, bitvector };
+std::string_view to_string(Theory theory) noexcept;
+std::optional<Theory> parse_theory(std::string_view text) noexcept;
+
+/// A bug of the engine (a trace that does not replay, a model Z3 gives that
+/// decodes to no configuration): never a verdict.
+class InternalError : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
+struct Options {
+  Theory theory = Theory::integer;
+  std::uint32_t depth = 20;        // BMC bound: paths of up to this many steps
+  bool induction = false;          // try k-induction, k = 1..depth+1, on what BMC leaves undecided
+  double query_time_limit = 0;     // seconds per property (all its solver calls together); 0: none
+  const std::atomic<bool>* interrupt = nullptr;
+  /// For tests: drop the environment check of execution, so that steps that
+  /// err are taken as if they had finished. The traces Z3 then finds must
+  /// fail to replay (an InternalError).
+  bool break_error_check_for_tests = false;
+};
+
+/// One step of a decoded trace, as model::Stepper::apply replayed it.
+struct TraceStep {
+  model::StepStatus status = model::StepStatus::finished;  // finished or error
+  std::vector<model::AgentChoice> choice;                  // one per agent
+  model::StepError error;                                  // when status == error
+};
+
+/// A path from the initial configuration. When the last configuration is
+/// terminal (halted, error, or a count wrapped), `terminal` says so: it
+/// repeats forever.
+struct Trace {
+  std::vector<model::Configuration> configurations;  // [0] the initial one
+  std::vector<TraceStep> steps;                      // steps[i] leads from configurations[i] to [i+1]
+  bool terminal = false;
+};
+
+/// Replays a trace through model::Stepper: every step's choice must be one
+/// the step relation allows and must lead to the next configuration; for a
+/// bit-vector trace counts are compared modulo 256, and the trace then
+/// gets the Stepper's own (unwrapped) counts. Fills in each step's status
+/// and error. Throws InternalError, saying which step and why, otherwise.
+void replay(const model::CompiledModel& model, model::Mode mode, Theory theory, Trace& trace);
+
+struct Result {
+  const explorer::Property* property = nullptr;
+  explorer::Verdict verdict = explorer::Verdict::inconclusive;
+  std::string message;                 // one line: why this verdict
+  std::string evidence_what;           // what the trace shows, e.g. "a shortest path to an error state"
+  std::optional<Trace> evidence;       // counterexample or witness
+  std::uint32_t depth = 0;             // the BMC depth completed without deciding (or where it was decided)
+  std::optional<std::uint32_t> induction_k;  // k of the k-induction that proved it
+  std::optional<std::uint32_t> diameter;     // every reachable configuration lies within this many steps
+  double seconds = 0;                  // solver time spent on this property
+};
+
+/// What the engine found besides the properties: a count past 255, which
+/// the firmware's uint8_t cannot hold (both theories look for it).
+struct Finding {
+  std::string kind;     // "firmware-overflow"
+  std::string message;
+  Trace trace;
+};
+
+struct Report {
+  std::vector<Result> results;  // in the order of the properties
+  std::vector<Finding> findings;
+  std::uint32_t depth = 0;      // the deepest BMC step encoded
+  std::uint64_t solver_calls = 0;
+  double seconds = 0;
+};
+
+/// Whether the engine can check a property, and if not why (one line).
+std::optional<std::string> unsupported(const explorer::Property& property);
+
+/// Checks `properties` on the colony or P swarm `model` in `mode`. Atoms
+/// that do not resolve go to `diagnostics` (at their ranges), and nothing is
+/// checked then. Properties the engine cannot check get an inconclusive
+/// verdict saying so.
+std::optional<Report> check(const model::CompiledModel& model, model::Mode mode,
+                            const std::vector<explorer::Property>& properties, const Options& options,
+                            model::Diagnostics& diagnostics);
+
+/// Direct access to the encoding, for cross-checks against the explorer.
+class Unrolling {
+ public:
+  Unrolling(const model::CompiledModel& model, model::Mode mode, Theory theory);
+  ~Unrolling();
+  Unrolling(const Unrolling&) = delete;
+  Unrolling& operator=(const Unrolling&) = delete;
+
+  /// Every configuration at the end of a path of exactly `depth` steps from
+  /// the initial one (a terminal configuration repeating itself), or nothing
+  /// when there are more than `limit`.
+  std::optional<std::vector<model::Configuration>> configurations_at(std::uint32_t depth, std::size_t limit);
+  /// The successors of `from` by the encoded step relation (not its
+  /// stutter): empty when `from` is terminal.
+  std::vector<model::Configuration> successors(const model::Configuration& from, std::size_t limit);
+  /// Whether `from` is halted by the encoding (no agent can act).
+  bool halted(const model::Configuration& from);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace xpmc::smt

@@ -1,0 +1,171 @@
+// `xpmc verify --engine smt|both`: verdicts, exit codes, traces that
+// `xpmc simulate --replay` accepts, the JSON report, k-induction and the
+// bit-vector theory from the command line, and what the engine refuses.
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "corpus.hpp"
+#include "exit_codes.hpp"
+#include "verify_command.hpp"
+#include "verify_testing.hpp"
+
+namespace {
+
+using xpmc::cli::VerifyOptions;
+using xpmc::testing::contains;
+using xpmc::testing::replay;
+using xpmc::testing::temp_dir;
+using xpmc::testing::verify;
+using xpmc::testing::write;
+
+// Two agents race for one x: an error in one step.
+const char* const kRace = R"(pi = {
+    A = {a, x};
+    e = e;
+    f = f;
+    n = 1;
+    env = {x};
+    B = {p, q};
+    p = ({a}; < a<->x >);
+    q = ({a}; < a<->x >);
+}
+)";
+
+// env grows by one x and one y every two steps.
+const char* const kPairs = R"(pi = {
+    A = {x, y};
+    e = e;
+    f = f;
+    n = 2;
+    env = {};
+    B = {AG_1};
+        AG_1 = ({e, e}; < e->x, e->y >, < x<->e, y<->e >);
+}
+)";
+
+TEST(VerifySmt, FindsTheErrorAndWritesATraceThatReplays) {
+  const auto dir = temp_dir("smt_race");
+  const auto model = write(dir, "race.lulu", kRace);
+  VerifyOptions o;
+  o.file = model;
+  o.engine = "smt";
+  o.properties = {"no_error", "deadlock_free", "invariant env[x] <= 1"};
+  o.trace_dir = (dir / "traces").string();
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "engine smt (bounded model checking to depth 20 with integer counts)")) << r.out;
+  EXPECT_TRUE(contains(r.out, "an error configuration is reachable in 1 step")) << r.out;
+  EXPECT_TRUE(contains(r.out, "violated: 2 hold, 1 violated, 0 inconclusive")) << r.out;
+  std::size_t traces = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.trace_dir)) {
+    const auto rr = replay(model, entry.path().string());
+    EXPECT_EQ(rr.code, xpmc::cli::kExitViolated) << rr.out << rr.err;  // the replay ends in the error state
+    EXPECT_TRUE(contains(rr.out, "every step applies")) << rr.out << rr.err;
+    ++traces;
+  }
+  EXPECT_EQ(traces, 1u);
+}
+
+TEST(VerifySmt, JsonReportCarriesTheEngineAndItsFigures) {
+  const auto dir = temp_dir("smt_json");
+  VerifyOptions o;
+  o.file = write(dir, "race.lulu", kRace);
+  o.engine = "smt";
+  o.json = true;
+  o.depth = 5;
+  o.properties = {"no_error", "reachable error"};
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["engine"], "smt");
+  EXPECT_EQ(doc["runs"][0]["exploration"], nullptr);
+  EXPECT_EQ(doc["runs"][0]["smt"]["depth"], 5);
+  EXPECT_EQ(doc["properties"][0]["verdict"], "violated");
+  EXPECT_EQ(doc["properties"][0]["engine"], "smt");
+  EXPECT_EQ(doc["properties"][0]["evidence"][0]["trace"]["result"], "error");
+  EXPECT_EQ(doc["properties"][1]["verdict"], "holds");
+  EXPECT_EQ(doc["properties"][1]["smt"]["depth"], 1);
+}
+
+TEST(VerifySmt, InductionProvesWhatExplorationLeavesOpen) {
+  const auto dir = temp_dir("smt_pairs");
+  VerifyOptions o;
+  o.file = write(dir, "pairs.lulu", kPairs);
+  o.properties = {"invariant env[x] == env[y]"};
+  o.depth = 4;
+  o.engine = "explicit";
+  auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitInconclusive) << r.out << r.err;
+  o.engine = "smt";
+  r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitInconclusive) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "no path of up to 4 steps breaks it")) << r.out;
+  o.induction = true;
+  r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitHolds) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "proved by 1-induction")) << r.out;
+  // both: the explorer stops at its count bound, the SMT engine decides
+  o.engine = "both";
+  r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitHolds) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "smt: holds: proved by 1-induction")) << r.out;
+}
+
+TEST(VerifySmt, BothEnginesAgreeOnTheCorpus) {
+  XPMC_REQUIRE_CORPUS();
+  for (const auto& path : xpmc::testing::corpus_files()) {
+    VerifyOptions o;
+    o.file = path.string();
+    o.engine = "both";
+    o.depth = 8;
+    o.properties = {"no_error", "deadlock_free", "counts_fit(2)"};
+    o.expansion.robots = 2;
+    o.expansion.robots_given = true;
+    const auto r = verify(o);
+    EXPECT_NE(r.code, xpmc::cli::kExitInternal) << path << r.out << r.err;
+    EXPECT_NE(r.code, xpmc::cli::kExitBadInput) << path << r.out << r.err;
+    EXPECT_FALSE(contains(r.err, "internal error")) << path << r.err;
+  }
+}
+
+TEST(VerifySmt, BitVectorsFindTheWrapOfAGrowingCount) {
+  const auto dir = temp_dir("smt_bv");
+  VerifyOptions o;
+  o.file = write(dir, "pairs.lulu", kPairs);
+  o.engine = "smt";
+  o.theory = "bv";
+  o.depth = 520;
+  o.properties = {"counts_fit(255)"};
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
+  // one x every two steps: the 256th arrives in step 512
+  EXPECT_TRUE(contains(r.out, "firmware-overflow: the count of x in the env of colony pi reaches 256 in 512 steps"))
+      << r.out;
+}
+
+TEST(VerifySmt, RefusesTheRobotsLoopForNow) {
+  VerifyOptions o;
+  o.file = (xpmc::testing::source_dir() / "examples" / "segregation.lulu").string();
+  o.engine = "smt";
+  o.robot = true;
+  o.properties = {"no_error"};
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitBadInput) << r.out << r.err;
+  EXPECT_TRUE(contains(r.err, "use --engine explicit there")) << r.err;
+}
+
+TEST(VerifySmt, UnsupportedFormulasAreInconclusiveAndSaySo) {
+  const auto dir = temp_dir("smt_ctl");
+  VerifyOptions o;
+  o.file = write(dir, "race.lulu", kRace);
+  o.engine = "smt";
+  o.properties = {"AG EF env[x] > 0"};
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitInconclusive) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "needs --engine explicit")) << r.out;
+}
+
+}  // namespace

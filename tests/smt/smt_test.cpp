@@ -1,0 +1,469 @@
+// The SMT engine against model::Stepper and the explicit explorer: the
+// encoded step relation gives exactly the Stepper's successors, the
+// configurations at each depth are the explorer's, and the verdicts agree
+// on generated colonies and swarms, on the corpus and on the examples (as
+// bare colonies); k-induction proves what exploration cannot; a count that
+// reaches 256 is found at the depth the explorer finds it; and a trace that
+// does not replay is an internal error.
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "../../bench/workload.hpp"
+#include "../explorer/explorer_testing.hpp"
+#include "corpus.hpp"
+#include "generated_models.hpp"
+#include "xpmc/explorer/check.hpp"
+#include "xpmc/explorer/colony_system.hpp"
+#include "xpmc/explorer/explore.hpp"
+#include "xpmc/model/expand.hpp"
+#include "xpmc/model/source.hpp"
+#include "xpmc/model/validate.hpp"
+#include "xpmc/smt/bmc.hpp"
+
+namespace {
+
+namespace ex = xpmc::explorer;
+namespace xt = xpmc::testing;
+using xpmc::model::CompiledModel;
+using xpmc::model::Configuration;
+using xpmc::model::Mode;
+using xpmc::model::StepStatus;
+using xpmc::smt::Theory;
+using Words = std::vector<std::uint32_t>;
+
+// A configuration's words, the status included.
+std::set<Words> as_set(const std::vector<Configuration>& cs) {
+  std::set<Words> out;
+  for (const auto& c : cs) out.insert(c.words);
+  return out;
+}
+
+// The reachable configurations by a plain search over Stepper::enumerate
+// (at most `cap`), with each one's successors and its shortest depth.
+struct Reference {
+  std::vector<Words> states;
+  std::vector<std::set<Words>> successors;  // empty for a terminal one
+  std::vector<std::uint32_t> depth;
+  std::vector<bool> halted;
+  bool capped = false;
+};
+
+Reference reference(const CompiledModel& m, Mode mode, std::size_t cap) {
+  xpmc::model::Stepper stepper(m, mode);
+  Reference r;
+  std::map<Words, std::size_t> index{{m.initial().words, 0}};
+  r.states.push_back(m.initial().words);
+  r.depth.push_back(0);
+  for (std::size_t i = 0; i < r.states.size(); ++i) {
+    const Configuration c{r.states[i]};
+    const StepStatus st = stepper.enumerate(c);
+    r.halted.push_back(st == StepStatus::halted);
+    std::set<Words> next;
+    if (st == StepStatus::finished) {
+      for (const auto& s : stepper.successors()) next.insert(Words(s.words.begin(), s.words.end()));
+    }
+    for (const auto& w : next) {
+      if (index.count(w)) continue;
+      if (r.states.size() == cap) {
+        r.capped = true;
+        continue;
+      }
+      index.emplace(w, r.states.size());
+      r.states.push_back(w);
+      r.depth.push_back(r.depth[i] + 1);
+    }
+    r.successors.push_back(std::move(next));
+  }
+  return r;
+}
+
+struct Built {
+  std::unique_ptr<xpmc::model::SourceFile> source;
+  std::unique_ptr<xpmc::model::Model> expanded;
+  std::unique_ptr<CompiledModel> compiled;
+};
+
+std::unique_ptr<Built> build(const std::string& name, const std::string& text) {
+  auto b = std::make_unique<Built>();
+  b->source = std::make_unique<xpmc::model::SourceFile>(name, text);
+  auto loaded = xpmc::model::load(*b->source);
+  if (!loaded.ok()) return nullptr;
+  xpmc::model::Diagnostics d;
+  auto expanded = xpmc::model::expand(*loaded.model, xpmc::model::ExpandOptions{2, 0, {}}, d);
+  if (!expanded) return nullptr;
+  b->expanded = std::make_unique<xpmc::model::Model>(std::move(*expanded));
+  auto compiled = CompiledModel::compile(*b->expanded, d);
+  if (!compiled) return nullptr;
+  b->compiled = std::make_unique<CompiledModel>(std::move(*compiled));
+  return b;
+}
+
+// The successors the encoding gives agree with Stepper's at every state of
+// the reference (up to `per_model`), and the configurations at the end of
+// paths of exactly j steps (terminal ones repeating) agree for j <= depth.
+void expect_same_steps(const CompiledModel& m, Mode mode, Theory theory, std::size_t per_model, std::uint32_t depth,
+                       const std::string& what) {
+  const Reference r = reference(m, mode, 400);
+  xpmc::smt::Unrolling u(m, mode, theory);
+  for (std::size_t i = 0; i < std::min(per_model, r.states.size()); ++i) {
+    const Configuration c{r.states[i]};
+    EXPECT_EQ(as_set(u.successors(c, 10000)), r.successors[i]) << what << " from " << m.to_text(c);
+    EXPECT_EQ(u.halted(c), r.halted[i]) << what << " at " << m.to_text(c);
+  }
+  if (r.capped) return;
+  // image iteration over the reference graph, a terminal state its own successor
+  std::map<Words, std::size_t> index;
+  for (std::size_t i = 0; i < r.states.size(); ++i) index.emplace(r.states[i], i);
+  std::set<std::size_t> level{0};
+  for (std::uint32_t j = 0; j <= depth; ++j) {
+    std::set<Words> expected;
+    for (auto i : level) expected.insert(r.states[i]);
+    const auto got = u.configurations_at(j, 5000);
+    ASSERT_TRUE(got) << what << ": more than 5000 configurations at depth " << j;
+    EXPECT_EQ(as_set(*got), expected) << what << " at depth " << j;
+    std::set<std::size_t> next;
+    for (auto i : level) {
+      if (r.successors[i].empty()) next.insert(i);
+      for (const auto& w : r.successors[i]) next.insert(index.at(w));
+    }
+    level = std::move(next);
+  }
+}
+
+// The 300 generated models, in shards that ctest runs side by side.
+constexpr int kModels = 300, kShards = 4;
+std::vector<std::pair<int, xt::GModel>> shard_models(int shard) {
+  xt::Generator generator(0x5eed2024u);
+  std::vector<std::pair<int, xt::GModel>> out;
+  for (int i = 0; i < kModels; ++i) {
+    xt::GModel g = generator.model(i);
+    if (i * kShards / kModels == shard) out.emplace_back(i, std::move(g));
+  }
+  return out;
+}
+
+class SmtGenerated : public ::testing::TestWithParam<int> {};
+INSTANTIATE_TEST_SUITE_P(Shards, SmtGenerated, ::testing::Range(0, kShards));
+
+TEST_P(SmtGenerated, StepsAgreeWithStepper) {
+  const auto start = std::chrono::steady_clock::now();
+  for (const auto& [i, g] : shard_models(GetParam())) {
+    const std::string text = xt::text_of(g);
+    auto b = build("generated.lulu", text);
+    ASSERT_TRUE(b) << text;
+    for (Mode mode : {Mode::lulu, Mode::formal}) {
+      // every model in integers; one in four also in bit-vectors (small counts: the same steps)
+      expect_same_steps(*b->compiled, mode, Theory::integer, 8, 3, fmt::format("model {} ({})\n{}", i,
+                                                                            xpmc::model::to_string(mode), text));
+      if (i % 4 == 0) {
+        expect_same_steps(*b->compiled, mode, Theory::bitvector, 6, 2,
+                          fmt::format("model {} ({}, bit-vectors)\n{}", i, xpmc::model::to_string(mode), text));
+      }
+      if (HasFailure()) return;
+    }
+  }
+  std::cout << "shard " << GetParam() << " in "
+            << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s\n";
+}
+
+// --- verdicts ---------------------------------------------------------------
+
+struct Verdicts {
+  std::vector<ex::PropertyResult> explicit_results;
+  ex::ExploreResult explored;
+  xpmc::smt::Report smt;
+};
+
+Verdicts both(const CompiledModel& m, Mode mode, const xt::ParsedProperties& props, xpmc::smt::Options options,
+              std::uint32_t count_bound = 255) {
+  Verdicts v;
+  ex::ColonySystem system(m, mode);
+  ex::ExploreOptions eo;
+  eo.count_bound = count_bound;
+  eo.max_states = 200000;
+  auto checked = xt::check(system, props, eo);
+  v.explicit_results = std::move(checked.verdicts);
+  v.explored = std::move(checked.result);
+  xpmc::model::Diagnostics d;
+  auto report = xpmc::smt::check(m, mode, props.properties, options, d);
+  EXPECT_TRUE(report) << xpmc::model::render(d, *props.file);
+  if (report) v.smt = std::move(*report);
+  return v;
+}
+
+// Same verdict wherever both decide; where only one does, the other must
+// have had a reason (the explorer a limit, BMC a depth short of the
+// counterexample or of the diameter).
+void expect_agree(const Verdicts& v, const std::string& what, std::uint32_t depth) {
+  ASSERT_EQ(v.explicit_results.size(), v.smt.results.size());
+  for (std::size_t i = 0; i < v.smt.results.size(); ++i) {
+    const auto& e = v.explicit_results[i];
+    const auto& s = v.smt.results[i];
+    const std::string label = what + ": " + e.property->text;
+    if (e.verdict != ex::Verdict::inconclusive && s.verdict != ex::Verdict::inconclusive) {
+      EXPECT_EQ(e.verdict, s.verdict) << label << "\n  explicit: " << e.message << "\n  smt: " << s.message;
+    }
+    // A shortest counterexample of a state property has the same length.
+    const bool state_property = e.property->kind != ex::PropertyKind::ctl && e.property->kind != ex::PropertyKind::latency;
+    if (state_property && e.verdict == ex::Verdict::violated && !e.evidence.empty() && s.evidence &&
+        e.property->kind != ex::PropertyKind::reachable) {
+      EXPECT_EQ(e.evidence.front().states.size() - 1 + (e.evidence.front().overflow ? 1 : 0),
+                s.evidence->steps.size())
+          << label;
+    }
+    if (state_property && e.verdict == ex::Verdict::violated && !e.evidence.empty() &&
+        e.evidence.front().states.size() - 1 <= depth) {
+      EXPECT_EQ(s.verdict, ex::Verdict::violated) << label << ": BMC to depth " << depth << " missed it; " << s.message;
+    }
+    if (e.property->kind == ex::PropertyKind::reachable && e.verdict == ex::Verdict::holds &&
+        e.evidence.front().states.size() - 1 <= depth) {
+      EXPECT_EQ(s.verdict, ex::Verdict::holds) << label << ": " << s.message;
+    }
+  }
+}
+
+std::string colony_properties(const xt::GModel& g, const CompiledModel& m) {
+  // atoms over the first colony's agents and env, named so in swarms too;
+  // an object the model does not have is replaced by e
+  const auto& c = g.colonies.front();
+  const auto o = [&](const char* name) { return m.find_object(name) ? std::string(name) : std::string("e"); };
+  const std::string env = c.name + ".env";
+  const std::string a0 = c.agents.front().name;
+  const std::string a1 = c.agents.back().name;
+  return fmt::format(
+      "no_error;\n"
+      "deadlock_free;\n"
+      "counts_fit(2);\n"
+      "invariant {0}[{4}] + {0}[{5}] <= {3};\n"
+      "reachable {1}[{6}] > 0;\n"
+      "reachable {0}[{5}] == {3} && {1}[{4}] > 0;\n"
+      "invariant {2}[{4}] <= 2 || error;\n"
+      "AG ({1}[{4}] > 0 -> AF[<=2] {1}[{5}] > 0);\n"
+      "latency {0}[{4}] > 0 ~> {1}[{6}] > 0 || terminal <= 3;\n"
+      "EF[<=3] {2}[{5}] > 1;\n",
+      a0, a1, env, c.n, o("a"), o("b"), o("c"));
+}
+
+TEST_P(SmtGenerated, VerdictsAgreeWithTheExplorer) {
+  std::size_t decided = 0, violated = 0, total = 0;
+  for (const auto& [i, g] : shard_models(GetParam())) {
+    const std::string text = xt::text_of(g);
+    auto b = build("generated.lulu", text);
+    ASSERT_TRUE(b) << text;
+    const auto props = xt::parse_props(colony_properties(g, *b->compiled));
+    for (Mode mode : {Mode::lulu, Mode::formal}) {
+      xpmc::smt::Options o;
+      o.depth = 7;
+      o.theory = i % 5 == 0 ? Theory::bitvector : Theory::integer;
+      const Verdicts v = both(*b->compiled, mode, props, o, 64);
+      expect_agree(v, fmt::format("model {} ({})\n{}", i, xpmc::model::to_string(mode), text), o.depth);
+      for (const auto& r : v.smt.results) {
+        ++total;
+        decided += r.verdict != ex::Verdict::inconclusive;
+        violated += r.verdict == ex::Verdict::violated;
+      }
+      if (HasFailure()) return;
+    }
+  }
+  // the generated properties must go both ways, and mostly be decided
+  EXPECT_GT(violated, total / 10);
+  EXPECT_GT(decided, total * 3 / 4);
+  std::cout << total << " verdicts: " << decided << " decided, " << violated << " violated\n";
+}
+
+std::vector<std::filesystem::path> corpus_and_examples() {
+  auto files = xt::corpus_files();
+  files.push_back(xt::source_dir() / "examples" / "segregation.lulu");
+  files.push_back(xt::source_dir() / "examples" / "light_follower.lulu");
+  return files;
+}
+
+TEST(SmtBmc, VerdictsAgreeWithTheExplorerOnTheCorpusAndTheExamples) {
+  XPMC_REQUIRE_CORPUS();
+  const auto props = xt::parse_props("no_error;\ndeadlock_free;\ncounts_fit(255);\ncounts_fit(1);\n");
+  std::size_t compared = 0;
+  for (const auto& path : corpus_and_examples()) {
+    auto b = build(path.filename().string(), xt::read_text(path));
+    ASSERT_TRUE(b) << path;
+    for (Mode mode : {Mode::lulu, Mode::formal}) {
+      xpmc::smt::Options o;
+      o.depth = 12;
+      const Verdicts v = both(*b->compiled, mode, props, o);
+      expect_agree(v, fmt::format("{} ({})", path.filename().string(), xpmc::model::to_string(mode)), o.depth);
+      // the encoding's steps from the first reachable configurations
+      expect_same_steps(*b->compiled, mode, Theory::integer, 6, 0, path.filename().string());
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 22u);
+}
+
+// --- k-induction ------------------------------------------------------------
+
+// An agent that puts an x and a y into env every two steps: env grows
+// without bound, so exploration can only stop at its count bound.
+constexpr const char* kPairs = R"(pi = {
+    A = {x, y};
+    e = e;
+    f = f;
+    n = 2;
+    env = {};
+    B = {AG_1};
+        AG_1 = ({e, e}; < e->x, e->y >, < x<->e, y<->e >);
+}
+)";
+
+TEST(SmtInduction, ProvesAnInvariantOfAnUnboundedEnvironment) {
+  auto r = xpmc::workload::load_text("pairs.lulu", kPairs);
+  const auto props = xt::parse_props("invariant env[x] == env[y];\ninvariant env[x] <= 1000;\n");
+  xpmc::smt::Options o;
+  o.depth = 6;
+  o.induction = true;
+  const Verdicts v = both(*r->compiled, Mode::lulu, props, o);
+  ASSERT_EQ(v.smt.results.size(), 2u);
+  EXPECT_EQ(v.explicit_results[0].verdict, ex::Verdict::inconclusive) << v.explicit_results[0].message;
+  EXPECT_FALSE(v.explored.complete());
+  EXPECT_EQ(v.smt.results[0].verdict, ex::Verdict::holds) << v.smt.results[0].message;
+  EXPECT_EQ(v.smt.results[0].induction_k, 1u);
+  // env[x] <= 1000 is true up to any depth BMC reaches, but not inductive
+  EXPECT_EQ(v.smt.results[1].verdict, ex::Verdict::inconclusive) << v.smt.results[1].message;
+  // without induction the first one is only "no violation to depth 6"
+  o.induction = false;
+  const Verdicts plain = both(*r->compiled, Mode::lulu, props, o);
+  EXPECT_EQ(plain.smt.results[0].verdict, ex::Verdict::inconclusive);
+  EXPECT_EQ(plain.smt.results[0].depth, 6u);
+}
+
+// AG_1 cycles a0 <-> a1; the cycle b1 -> b2 -> b3 -> b4 -> z -> b1 is out
+// of its reach. AG_2 keeps putting w into env, so no configuration repeats
+// and BMC never reaches a diameter. "AG_1 never holds z" is k-inductive
+// only for k >= 5: four distinct configurations (b1 to b4) can precede z.
+constexpr const char* kChain = R"(pi = {
+    A = {a0, a1, b1, b2, b3, b4, z, w};
+    e = e;
+    f = f;
+    n = 1;
+    env = {};
+    B = {AG_1, AG_2};
+        AG_1 = ({a0}; < a0->a1 >, < a1->a0 >, < b1->b2 >, < b2->b3 >, < b3->b4 >, < b4->z >,
+                     < z->b1 >);
+        AG_2 = ({e}; < e->w >, < w<->e >);
+}
+)";
+
+TEST(SmtInduction, NeedsALargerKForAnInvariantThatIsNotInductiveAtFirst) {
+  auto r = xpmc::workload::load_text("chain.lulu", kChain);
+  const auto props = xt::parse_props("invariant AG_1[z] == 0;\n");
+  xpmc::model::Diagnostics d;
+  xpmc::smt::Options o;
+  o.induction = true;
+  o.depth = 3;  // base cases to depth 3: k up to 4, not enough
+  auto small = xpmc::smt::check(*r->compiled, Mode::lulu, props.properties, o, d);
+  ASSERT_TRUE(small);
+  EXPECT_EQ(small->results[0].verdict, ex::Verdict::inconclusive) << small->results[0].message;
+  o.depth = 6;
+  auto large = xpmc::smt::check(*r->compiled, Mode::lulu, props.properties, o, d);
+  ASSERT_TRUE(large);
+  EXPECT_EQ(large->results[0].verdict, ex::Verdict::holds) << large->results[0].message;
+  EXPECT_EQ(large->results[0].induction_k, 5u) << large->results[0].message;
+}
+
+// --- overflow ---------------------------------------------------------------
+
+// Eight agents each put one x into env per step: 256 after 32 steps.
+std::string eight_pushers() {
+  std::string b, agents;
+  for (int i = 1; i <= 8; ++i) {
+    b += fmt::format("{}P{}", i == 1 ? "" : ", ", i);
+    agents += fmt::format("        P{} = ({{e, x}}; < e->x, x<->e >);\n", i);
+  }
+  return "pi = {\n    A = {x};\n    e = e;\n    f = f;\n    n = 2;\n    env = {};\n    B = {" + b + "};\n" + agents +
+         "}\n";
+}
+
+TEST(SmtBmc, FindsTheCountThatReaches256AtTheExplorersDepth) {
+  auto r = xpmc::workload::load_text("pushers.lulu", eight_pushers());
+  const auto props = xt::parse_props("counts_fit(255);\nno_error;\n");
+  ex::ColonySystem system(*r->compiled, Mode::lulu);
+  ex::ExploreOptions eo;
+  eo.count_bound = 400;
+  auto checked = xt::check(system, props, eo);
+  const auto finding = ex::find_count_above(checked.result, system, 255);
+  ASSERT_TRUE(finding);
+  const std::size_t explicit_depth = finding->evidence.states.size() - 1 + (finding->evidence.overflow ? 1 : 0);
+  EXPECT_EQ(explicit_depth, 32u);
+  for (Theory theory : {Theory::integer, Theory::bitvector}) {
+    xpmc::smt::Options o;
+    o.depth = 40;
+    o.theory = theory;
+    xpmc::model::Diagnostics d;
+    auto report = xpmc::smt::check(*r->compiled, Mode::lulu, props.properties, o, d);
+    ASSERT_TRUE(report);
+    ASSERT_EQ(report->findings.size(), 1u) << xpmc::smt::to_string(theory);
+    EXPECT_EQ(report->findings[0].kind, "firmware-overflow");
+    EXPECT_EQ(report->findings[0].trace.steps.size(), explicit_depth) << report->findings[0].message;
+    EXPECT_NE(report->findings[0].message.find("reaches 256"), std::string::npos) << report->findings[0].message;
+    EXPECT_EQ(report->results[0].verdict, ex::Verdict::violated);
+    EXPECT_EQ(report->results[0].evidence->steps.size(), explicit_depth);
+    // the replayed trace carries the model's own count, 256, not the wrapped 0
+    const auto& last = report->results[0].evidence->configurations.back();
+    EXPECT_EQ(last.words[r->compiled->env_word(0, *r->compiled->find_object("x"))], 256u);
+  }
+}
+
+// --- replay -----------------------------------------------------------------
+
+
+TEST(SmtReplay, ATraceThatDoesNotReplayIsAnInternalError) {
+  auto r = xpmc::workload::load_text("conflict.lulu", xt::kConflict);
+  const auto props = xt::parse_props("no_error;\n");
+  xpmc::model::Diagnostics d;
+  xpmc::smt::Options o;
+  auto report = xpmc::smt::check(*r->compiled, Mode::lulu, props.properties, o, d);
+  ASSERT_TRUE(report);
+  ASSERT_EQ(report->results[0].verdict, ex::Verdict::violated);
+  xpmc::smt::Trace trace = *report->results[0].evidence;
+  ASSERT_EQ(trace.steps.size(), 1u);
+  EXPECT_EQ(trace.steps[0].status, StepStatus::error);
+  EXPECT_NO_THROW(xpmc::smt::replay(*r->compiled, Mode::lulu, Theory::integer, trace));
+  // a choice the step does not allow
+  auto bad_choice = trace;
+  bad_choice.steps[0].choice[1].program = -1;
+  EXPECT_THROW(xpmc::smt::replay(*r->compiled, Mode::lulu, Theory::integer, bad_choice), xpmc::smt::InternalError);
+  // a configuration the step does not lead to
+  auto bad_target = trace;
+  bad_target.configurations[1] = r->compiled->initial();
+  EXPECT_THROW(xpmc::smt::replay(*r->compiled, Mode::lulu, Theory::integer, bad_target), xpmc::smt::InternalError);
+  // an encoding that forgets the environment check finds a "finished" step
+  // where the model errs: the engine refuses its trace
+  o.break_error_check_for_tests = true;
+  const auto props2 = xt::parse_props("invariant env[x] == 1 || AG_1[x] + AG_2[x] == 1;\n");
+  EXPECT_THROW(xpmc::smt::check(*r->compiled, Mode::lulu, props2.properties, o, d), xpmc::smt::InternalError);
+}
+
+TEST(SmtBmc, ReportsUnresolvedAtomsAndUnsupportedFormulas) {
+  auto r = xpmc::workload::load_text("conflict.lulu", xt::kConflict);
+  {
+    const auto props = xt::parse_props("invariant AG_9[x] == 0;\n");
+    xpmc::model::Diagnostics d;
+    EXPECT_FALSE(xpmc::smt::check(*r->compiled, Mode::lulu, props.properties, {}, d));
+    EXPECT_TRUE(d.has_errors());
+  }
+  const auto props = xt::parse_props("AG EF env[x] > 0;\nlatency env[x] > 0 ~> error;\n");
+  xpmc::model::Diagnostics d;
+  auto report = xpmc::smt::check(*r->compiled, Mode::lulu, props.properties, {}, d);
+  ASSERT_TRUE(report);
+  for (const auto& res : report->results) {
+    EXPECT_EQ(res.verdict, ex::Verdict::inconclusive);
+    EXPECT_NE(res.message.find("--engine explicit"), std::string::npos) << res.message;
+  }
+}
+
+}  // namespace
