@@ -37,3 +37,11 @@ if(XPMC_BUILD_TESTS)
            "--benchmark_filter=^(partition/strong/random|minimise/strong/random|minimise/branching/random|minimise/trace/det)/n:1000$")
   set_tests_properties(bench.lts_smoke PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "minimise/trace/det/n:1000")
 endif()
+
+# The SMT engine: the depth BMC reaches on the segregation robot's loop in
+# a solver-time budget, with integers and with 8-bit vectors (a plain
+# program: one long run per theory, not a repeated measurement).
+add_executable(xpmc_smt_bench smt_bench.cpp)
+target_link_libraries(xpmc_smt_bench PRIVATE xpmc::smt xpmc::explorer xpmc_flags)
+target_include_directories(xpmc_smt_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(xpmc_smt_bench PRIVATE XPMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -6,5 +6,7 @@ xpmc_module(smt
     src/encoding.cpp
     src/formula.cpp
     src/replay.cpp
-  PUBLIC_DEPS xpmc::model xpmc::explorer
+    src/robot.cpp
+    src/system.cpp
+  PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction xpmc::explorer
   PRIVATE_DEPS PkgConfig::Z3)

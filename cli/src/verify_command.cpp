@@ -439,6 +439,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     ex::RobotSystem* robot_system = nullptr;
     ex::SwarmSystem* swarm_system = nullptr;
     std::vector<PropertySource> sources;
+    std::string smt_skipped;  // --engine both: why the SMT engine does not run here
   };
   std::vector<Run> runs(contexts.size());
   for (std::size_t c = 0; c < contexts.size(); ++c) {
@@ -503,12 +504,23 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   if (bad) return kExitBadInput;
   const bool use_smt = options.engine != "explicit";
   if (use_smt) {
-    for (const auto& run : runs) {
+    for (auto& run : runs) {
       if (!run.context.robot) continue;
-      err << fmt::format("xpmc: error: --engine {} checks a colony or P swarm on its own; the SMT encoding of the "
-                         "robot's control loop (--robot, --scenario, %robot, FSMs) is not written yet: use --engine "
-                         "explicit there\n",
-                         options.engine);
+      std::string why;
+      if (fsm) {
+        why = "the SMT engine encodes a colony in the robot's loop, not an FSM";
+      } else if (run.swarm_system) {
+        why = "the SMT encoding of a swarm of robots is not written yet";
+      } else if (auto no = smt::robot_unsupported(run.robot_system->loop())) {
+        why = *no;
+      }
+      if (why.empty()) continue;
+      if (options.engine == "both") {  // the explorer alone there, saying so
+        run.smt_skipped = why;
+        continue;
+      }
+      err << fmt::format("xpmc: error: --engine {}: {}{}: use --engine explicit or both there\n", options.engine,
+                         why, run.context.scenario.empty() ? "" : fmt::format(" (scenario {})", run.context.scenario));
       return kExitBadInput;
     }
   }
@@ -564,6 +576,14 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     const auto& setup = run.setup;
     const auto& sources = run.sources;
 
+  auto print_run_heading = [&] {
+    if (runs.size() < 2) return;
+    out << fmt::format("\n== run {} of {}: {} ==", run_index + 1, runs.size(),
+                       !robot                         ? std::string("the colony alone")
+                       : run.context.scenario.empty() ? std::string("the robot in its loop, free inputs")
+                                                      : fmt::format("scenario {}", run.context.scenario));
+  };
+
   // The SMT engine on every source of this run: its results in source and
   // property order, and its findings (the same model each time: kept once).
   std::vector<std::pair<const PropertySource*, smt::Result>> smt_results;
@@ -579,9 +599,16 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     so.interrupt = &g_interrupted;
     auto previous = std::signal(SIGINT, on_interrupt);
     try {
+      // a loop of its own for a robot: the SMT engine replays its traces through it
+      std::optional<kilobot::RobotLoop> loop;
+      if (robot_system) {
+        model::Diagnostics again;  // the same problems, already reported
+        loop.emplace(robot_system->loop().controller(), setup->profile, *mode, setup->scenario, again);
+      }
       for (const auto& src : sources) {
         model::Diagnostics d;
-        auto report = smt::check(*runnable->compiled, *mode, src.properties, so, d);
+        auto report = loop ? smt::check_robot(*loop, *mode, src.properties, so, d)
+                           : smt::check(*runnable->compiled, *mode, src.properties, so, d);
         err << model::render(d, *src.file);
         if (!report) {
           std::signal(SIGINT, previous);
@@ -610,8 +637,26 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
                           {"solver_calls", smt_totals.solver_calls},
                           {"seconds", smt_totals.seconds}};
   };
+  auto robot_of = [](const smt::Trace& t) {
+    RobotTrace r;
+    r.states = t.robot_states;
+    r.ticks = t.ticks;
+    r.terminal_loop = t.terminal;
+    if (t.terminal) r.loop_start = t.ticks.size();
+    return r;
+  };
   auto smt_trace_json = [&](const smt::Trace& t, const std::string& what) {
+    if (robot_system) {
+      return robot_trace_json(robot_of(t), robot_system->loop(), runnable, options.file, *mode, *setup, what);
+    }
     return trace_json(from_smt(t), *runnable, options.file, *mode, what);
+  };
+  auto smt_trace_text = [&](const smt::Trace& t, std::ostream& o) {
+    if (robot_system) {
+      print_robot_trace(robot_of(t), robot_system->loop(), o);
+    } else {
+      print_trace(from_smt(t), *runnable->compiled, o);
+    }
   };
 
   if (options.engine == "smt") {
@@ -624,6 +669,12 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     if (options.json) {
       nlohmann::json doc;
       doc["robot"] = nullptr;
+      if (robot) {
+        doc["robot"] = {{"profile", run.context.profile.empty() ? std::string("kilobot") : run.context.profile},
+                        {"scenario", run.context.scenario.empty() ? nlohmann::json(nullptr)
+                                                                  : nlohmann::json(run.context.scenario)},
+                        {"swarm", false}};
+      }
       doc["engine"] = "smt";
       doc["exploration"] = nullptr;
       doc["smt"] = smt_summary_json();
@@ -658,13 +709,19 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       json_runs.push_back(std::move(doc));
       continue;
     }
-    if (runs.size() > 1) out << fmt::format("\n== run {} of {}: the colony alone ==", run_index + 1, runs.size());
+    print_run_heading();
+    if (robot) {
+      out << fmt::format("\nrobot: its control loop under profile {}, {}; one step per tick", setup->profile.name,
+                         run.context.scenario.empty() ? std::string("free inputs")
+                                                      : fmt::format("scenario \"{}\"", setup->scenario.name));
+    }
     out << fmt::format("\nsmt: encoded {} to depth {}, {} solver calls in {:.3f} s\n",
-                       runnable->compiled->kind() == model::ModelKind::colony ? "the colony" : "the P swarm",
+                       robot ? "the robot's loop"
+                       : runnable->compiled->kind() == model::ModelKind::colony ? "the colony" : "the P swarm",
                        smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
     for (const auto& f : smt_findings) {
       out << fmt::format("\n{}: {}\n    a shortest path there:\n", f.kind, f.message);
-      print_trace(from_smt(f.trace), *runnable->compiled, out);
+      smt_trace_text(f.trace, out);
       const auto path = write_trace(smt_trace_json(f.trace, f.message), f.kind);
       if (!path.empty()) out << fmt::format("    trace written to {}\n", path);
     }
@@ -678,9 +735,9 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       if (r.evidence) {
         if (r.verdict == ex::Verdict::violated) {
           out << fmt::format("    {}:\n", r.evidence_what);
-          print_trace(from_smt(*r.evidence), *runnable->compiled, out);
+          smt_trace_text(*r.evidence, out);
         } else {
-          const std::size_t n = r.evidence->steps.size();
+          const std::size_t n = r.evidence->length();
           out << fmt::format("    witness: {} ({} step{})\n", r.evidence_what, n, n == 1 ? "" : "s");
         }
         const auto path = write_trace(smt_trace_json(*r.evidence, r.evidence_what), p.name.empty() ? p.text : p.name);
@@ -789,7 +846,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   // inconclusive the other decides; where both decide they must agree.
   std::vector<const smt::Result*> smt_of(results.size(), nullptr);
   std::vector<std::string> disagreements;
-  if (options.engine == "both") {
+  if (options.engine == "both" && run.smt_skipped.empty()) {
     if (const int code = run_smt(); code != kExitHolds) return code;
     for (std::size_t i = 0; i < results.size() && i < smt_results.size(); ++i) {
       auto& r = results[i].second;
@@ -888,17 +945,14 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     }
     doc["properties"] = std::move(pj);
     doc["engine"] = options.engine;
-    if (options.engine == "both") doc["smt"] = smt_summary_json();
+    if (options.engine == "both") {
+      doc["smt"] = run.smt_skipped.empty() ? smt_summary_json() : nlohmann::json{{"skipped", run.smt_skipped}};
+    }
     json_runs.push_back(std::move(doc));
     continue;
   }
 
-  if (runs.size() > 1) {
-    out << fmt::format("\n== run {} of {}: {} ==", run_index + 1, runs.size(),
-                       !robot                   ? std::string("the colony alone")
-                       : run.context.scenario.empty() ? std::string("the robot in its loop, free inputs")
-                                                    : fmt::format("scenario {}", run.context.scenario));
-  }
+  print_run_heading();
   if (robot) {
     const auto delivery = setup->scenario.delivery.value_or(setup->profile.delivery);
     out << fmt::format("\nrobot: its control loop under profile {} ({} delivery), {}; one transition per tick",
@@ -935,9 +989,12 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     }
   }
   out << "\n";
-  if (options.engine == "both") {
+  if (options.engine == "both" && !run.smt_skipped.empty()) {
+    out << fmt::format("smt: not run here: {}\n", run.smt_skipped);
+  } else if (options.engine == "both") {
     out << fmt::format("smt: encoded {} to depth {}, {} solver calls in {:.3f} s\n",
-                       runnable->compiled->kind() == model::ModelKind::colony ? "the colony" : "the P swarm",
+                       robot ? "the robot's loop"
+                       : runnable->compiled->kind() == model::ModelKind::colony ? "the colony" : "the P swarm",
                        smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
   }
   for (std::size_t index = 0; index < results.size(); ++index) {
@@ -951,9 +1008,9 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       if (r.evidence.empty() && sr->evidence && sr->verdict == r.verdict) {
         if (r.verdict == ex::Verdict::violated) {
           out << fmt::format("    {}:\n", sr->evidence_what);
-          print_trace(from_smt(*sr->evidence), *runnable->compiled, out);
+          smt_trace_text(*sr->evidence, out);
         } else {
-          const std::size_t n = sr->evidence->steps.size();
+          const std::size_t n = sr->evidence->length();
           out << fmt::format("    witness: {} ({} step{})\n", sr->evidence_what, n, n == 1 ? "" : "s");
         }
         const auto path = write_trace(smt_trace_json(*sr->evidence, sr->evidence_what), p.name.empty() ? p.text : p.name);

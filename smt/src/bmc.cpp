@@ -2,18 +2,21 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
 #include "encoding.hpp"
 #include "formula.hpp"
+#include "system.hpp"
 
 namespace xpmc::smt {
 
 using detail::Encoding;
 using detail::Query;
-using detail::State;
-using detail::StepVars;
+using detail::Step;
+using detail::Sym;
+using detail::Symbolic;
 using explorer::Verdict;
 
 std::string_view to_string(Theory theory) noexcept {
@@ -42,63 +45,46 @@ double seconds_since(Clock::time_point start) {
 
 std::string steps_text(std::uint64_t n) { return fmt::format("{} step{}", n, n == 1 ? "" : "s"); }
 
-// A path of states from the initial configuration on one solver, one more
-// step at a time; optionally with the constraints that make it simple
-// (pairwise distinct states), behind one assumption literal.
+// A path of states on one solver, one more step at a time, from the
+// initial state or from any well-formed one; with the constraints that make
+// it simple (pairwise distinct states) behind one assumption literal.
 class Path {
  public:
-  Path(const Encoding& enc, z3::solver& solver, const std::string& name)
-      : enc_(enc), solver_(solver), name_(name), simple_(enc.ctx().bool_const((name + "simple").c_str())) {}
+  Path(const Symbolic& sys, z3::solver& solver, const std::string& name)
+      : sys_(sys), solver_(solver), name_(name), simple_(sys.ctx().bool_const((name + "simple").c_str())) {}
 
-  // From any well-formed configuration (k-induction).
-  void start_anywhere() {
-    states_.push_back(enc_.fresh(fmt::format("{}s0_", name_)));
-    solver_.add(enc_.well_formed(states_[0]));
+  void start_initial() {
+    states_.push_back(sys_.fresh(fmt::format("{}s0_", name_)));
+    solver_.add(sys_.initial(states_[0]));
   }
-  void start_at(const model::Configuration& c) {
-    states_.push_back(enc_.fresh(fmt::format("{}s0_", name_)));
-    solver_.add(enc_.is(states_[0], c));
+  // From any well-formed state (k-induction).
+  void start_anywhere() {
+    states_.push_back(sys_.fresh(fmt::format("{}s0_", name_)));
+    solver_.add(sys_.well_formed(states_[0]));
   }
   void extend() {
     const std::size_t j = states_.size();
-    states_.push_back(enc_.fresh(fmt::format("{}s{}_", name_, j)));
-    z3::expr_vector constraints(enc_.ctx());
-    steps_.push_back(enc_.step(states_[j - 1], states_[j], fmt::format("{}t{}_", name_, j), constraints));
+    states_.push_back(sys_.fresh(fmt::format("{}s{}_", name_, j)));
+    z3::expr_vector constraints(sys_.ctx());
+    steps_.push_back(sys_.step(states_[j - 1], states_[j], fmt::format("{}t{}_", name_, j), constraints));
     for (unsigned i = 0; i < constraints.size(); ++i) solver_.add(constraints[i]);
-    for (std::size_t i = 0; i < j; ++i) solver_.add(z3::implies(simple_, !enc_.equal(states_[i], states_[j])));
+    // redundant (every reachable state is well formed), but it bounds the counts for the solver
+    solver_.add(sys_.well_formed(states_[j]));
+    for (std::size_t i = 0; i < j; ++i) solver_.add(z3::implies(simple_, !sys_.equal(states_[i], states_[j])));
   }
   std::size_t depth() const noexcept { return states_.size() - 1; }
-  const State& state(std::size_t i) const { return states_[i]; }
-  const StepVars& step_into(std::size_t i) const { return steps_[i - 1]; }
+  const Sym& state(std::size_t i) const { return states_[i]; }
   const z3::expr& simple() const noexcept { return simple_; }
 
-  // The path up to state `last` in the solver's model, cut where a
-  // terminal configuration starts repeating itself.
-  Trace decode(const z3::model& m, std::size_t last) const {
-    Trace t;
-    t.configurations.push_back(enc_.decode(m, states_[0]));
-    for (std::size_t i = 1; i <= last; ++i) {
-      const StepVars& v = steps_[i - 1];
-      if (!m.eval(v.real, true).is_true()) {
-        t.terminal = true;
-        break;
-      }
-      TraceStep step;
-      step.choice = enc_.decode_choice(m, v);
-      t.steps.push_back(std::move(step));
-      t.configurations.push_back(enc_.decode(m, states_[i]));
-    }
-    if (!t.terminal && m.eval(enc_.terminal(states_[t.configurations.size() - 1]), true).is_true()) t.terminal = true;
-    return t;
-  }
+  Trace decode(const z3::model& m, std::size_t last) const { return sys_.decode(m, states_, steps_, last); }
 
  private:
-  const Encoding& enc_;
+  const Symbolic& sys_;
   z3::solver& solver_;
   std::string name_;
   z3::expr simple_;
-  std::vector<State> states_;
-  std::vector<StepVars> steps_;
+  std::vector<Sym> states_;
+  std::vector<Step> steps_;
 };
 
 // One property (or the overflow finding) under way.
@@ -114,15 +100,14 @@ struct Pending {
 
 class Engine {
  public:
-  Engine(const model::CompiledModel& model, model::Mode mode, const Options& options)
-      : model_(model), mode_(mode), options_(options), enc_(ctx_, model, mode, options.theory,
-                                                           options.break_error_check_for_tests),
-        solver_(ctx_), path_(enc_, solver_, "") {}
+  Engine(const Symbolic& sys, const Options& options)
+      : sys_(sys), model_(sys.enc().model()), options_(options), ctx_(sys.ctx()), solver_(ctx_),
+        path_(sys, solver_, "") {}
 
   std::optional<Report> run(const std::vector<explorer::Property>& properties, model::Diagnostics& d) {
     const auto started = Clock::now();
     // Bind every property once, on a scratch state, for its diagnostics.
-    const State scratch = enc_.fresh("bind_");
+    const Sym scratch = sys_.fresh("bind_");
     bool bad = false;
     for (const auto& p : properties) {
       Pending q;
@@ -139,7 +124,13 @@ class Engine {
       }
       q.query = *query;
       for (const explorer::Expr* e : {q.query.good, q.query.trigger}) {
-        if (e && !detail::state_formula(enc_, *e, scratch, &d)) bad = true;
+        if (!e) continue;
+        if (auto not_here = detail::unsupported_name(sys_, *e)) {
+          q.decided = true;
+          q.result.message = *not_here;
+          break;
+        }
+        if (!detail::state_formula(sys_, *e, scratch, &d)) bad = true;
       }
       pending_.push_back(std::move(q));
     }
@@ -149,8 +140,9 @@ class Engine {
     overflow.query.limit = 255;
     pending_.push_back(std::move(overflow));
 
-    path_.start_at(model_.initial());
+    path_.start_initial();
 
+    started_ = started;
     bmc();
     if (options_.induction) induction();
     finish();
@@ -164,6 +156,7 @@ class Engine {
       }
     }
     report.depth = static_cast<std::uint32_t>(path_.depth());
+    report.depth_seconds = depth_seconds_;
     report.solver_calls = calls_;
     report.seconds = seconds_since(started);
     return report;
@@ -173,21 +166,21 @@ class Engine {
   bool interrupted() const { return options_.interrupt && options_.interrupt->load(); }
 
   // The condition on a state that the query wants everywhere (or somewhere).
-  z3::expr good(const Pending& q, const State& s) const {
+  z3::expr good(const Pending& q, const Sym& s) const {
     switch (q.query.builtin) {
-      case Query::Builtin::not_halted: return !enc_.halted(s);
-      case Query::Builtin::not_error: return !s.error;
-      case Query::Builtin::counts_fit: return !enc_.count_above(s, q.query.limit);
+      case Query::Builtin::not_halted: return !sys_.halted(s);
+      case Query::Builtin::not_error: return !sys_.error(s);
+      case Query::Builtin::counts_fit: return !sys_.count_above(s, q.query.limit);
       case Query::Builtin::none: break;
     }
-    return *detail::state_formula(enc_, *q.query.good, s, nullptr);
+    return *detail::state_formula(sys_, *q.query.good, s, nullptr);
   }
   // States past a wrap are the robot's garbage: no query but counts_fit looks there.
-  z3::expr sane(const Pending& q, const State& s) const {
-    return q.query.builtin == Query::Builtin::counts_fit ? enc_.ctx().bool_val(true) : !s.wrapped;
+  z3::expr sane(const Pending& q, const Sym& s) const {
+    return q.query.builtin == Query::Builtin::counts_fit ? ctx_.bool_val(true) : !sys_.wrapped(s);
   }
-  z3::expr trigger(const Pending& q, const State& s) const {
-    return q.query.trigger ? *detail::state_formula(enc_, *q.query.trigger, s, nullptr) : enc_.ctx().bool_val(true);
+  z3::expr trigger(const Pending& q, const Sym& s) const {
+    return q.query.trigger ? *detail::state_formula(sys_, *q.query.trigger, s, nullptr) : ctx_.bool_val(true);
   }
 
   // Runs one check under `assumption` for `q`, within its time budget.
@@ -232,13 +225,14 @@ class Engine {
 
   // The condition whose satisfaction at depth j decides `q`, if any.
   std::optional<z3::expr> target(const Pending& q, std::size_t j) const {
-    const State& s = path_.state(j);
+    const Sym& s = path_.state(j);
     switch (q.query.kind) {
       case Query::Kind::initial:
         if (j != 0) return std::nullopt;
         return !good(q, s);
       case Query::Kind::invariant:
         if (q.query.bound && j > *q.query.bound) return std::nullopt;
+        if (q.query.builtin == Query::Builtin::counts_fit && j < first_count_depth(q.query.limit)) return std::nullopt;
         return !good(q, s) && sane(q, s);
       case Query::Kind::reach:
         if (q.query.bound && j > *q.query.bound) return std::nullopt;
@@ -254,6 +248,17 @@ class Engine {
       }
     }
     return std::nullopt;
+  }
+
+  // The first depth at which some count can pass `limit` (a wrap in
+  // bit-vectors: pass 255): before it the check cannot fail.
+  std::size_t first_count_depth(std::uint64_t limit) const {
+    const auto& enc = sys_.enc();
+    if (sys_.counts().bv()) limit = std::min<std::uint64_t>(limit, 255);
+    if (enc.max_initial_count() > limit) return 0;
+    if (enc.max_growth() == 0) return std::numeric_limits<std::size_t>::max();
+    const std::uint64_t gap = limit + 1 - enc.max_initial_count();
+    return static_cast<std::size_t>((gap + enc.max_growth() - 1) / enc.max_growth());
   }
 
   // The depth after which `q` is decided by exhaustion, if any: a bounded
@@ -280,7 +285,7 @@ class Engine {
 
   Trace evidence(const z3::model& m, std::size_t last) {
     Trace t = path_.decode(m, last);
-    replay(model_, mode_, options_.theory, t);
+    sys_.replay(t);
     return t;
   }
 
@@ -288,7 +293,7 @@ class Engine {
     const z3::model m = solver_.get_model();
     q.result.evidence = evidence(m, j);
     q.result.depth = static_cast<std::uint32_t>(j);
-    const auto n = q.result.evidence->steps.size();
+    const auto n = q.result.evidence->length();
     switch (q.query.kind) {
       case Query::Kind::initial:
         decide(q, Verdict::violated, "it fails in the initial configuration");
@@ -298,7 +303,7 @@ class Engine {
         const char* what = q.query.builtin == Query::Builtin::not_halted ? "a halted configuration (no agent can act)"
                            : q.query.builtin == Query::Builtin::not_error ? "an error configuration"
                            : q.query.builtin == Query::Builtin::counts_fit
-                               ? (enc_.counts().bv() ? "a configuration whose count passed the limit or wrapped"
+                               ? (sys_.counts().bv() ? "a configuration whose count passed the limit or wrapped"
                                                      : "a configuration with a count past the limit")
                                : "a configuration where it fails";
         decide(q, Verdict::violated, fmt::format("{} is reachable in {}", what, steps_text(n)));
@@ -322,27 +327,29 @@ class Engine {
   }
 
   std::string overflow_message(const Trace& t) const {
-    const auto& last = t.configurations.back();
+    const auto& last = t.robot_states.empty() ? t.configurations.back().words : t.robot_states.back();
     for (model::EnvId env = 0; env < model_.environment_count(); ++env) {
       for (model::ObjectId o = 0; o < model_.objects().size(); ++o) {
-        const auto v = last.words[model_.env_word(env, o)];
+        const auto v = last[model_.env_word(env, o)];
         if (v > 255) {
           return fmt::format("the count of {} in {} reaches {} in {}: the Kilobot firmware's uint8_t count would "
                              "wrap",
                              model_.objects()[o], env < model_.colonies().size()
                                                       ? fmt::format("the env of colony {}", model_.colonies()[env].name)
                                                       : std::string(model_.environment_name(env)),
-                             v, steps_text(t.steps.size()));
+                             v, steps_text(t.length()));
         }
       }
     }
     return fmt::format("a count passes 255 within step {}: the Kilobot firmware's uint8_t count wraps",
-                       t.steps.size());
+                       t.length());
   }
 
+  // Every property decided or stopped (the overflow finding is looked for
+  // only as deep as the properties take the path).
   bool all_decided() const {
     for (const auto& q : pending_) {
-      if (!q.decided && !q.stopped) return false;
+      if (q.property && !q.decided && !q.stopped) return false;
     }
     return true;
   }
@@ -373,9 +380,13 @@ class Engine {
       // Completeness: when no simple path has j steps, every reachable
       // configuration lies within j - 1 steps, and what was checked so far
       // decides every query whose paths lie within that.
-      if (j > 0 && !diameter_ && !all_decided()) {
+      // (the probe gets at most a quarter of the time the queries took, so
+      // that on a model with a long simple path it costs little)
+      if (j > 0 && !diameter_ && !all_decided() && (j <= 4 || probe_seconds_ <= 0.25 * query_seconds())) {
         Pending probe;
-        if (check(probe, solver_, path_.simple()) == z3::unsat) {
+        const auto r = check(probe, solver_, path_.simple());
+        probe_seconds_ += probe.spent;
+        if (r == z3::unsat) {
           diameter_ = j - 1;
           for (auto& q : pending_) {
             if (q.decided || q.stopped) continue;
@@ -383,6 +394,7 @@ class Engine {
           }
         }
       }
+      depth_seconds_.push_back(seconds_since(started_));
       if (all_decided() || j >= options_.depth || interrupted()) break;
     }
   }
@@ -423,13 +435,13 @@ class Engine {
     for (auto& q : pending_) {
       if (q.decided || q.stopped || q.query.kind != Query::Kind::invariant || q.query.bound) continue;
       z3::solver solver(ctx_);
-      Path path(enc_, solver, fmt::format("ind{}_", literals_++));
+      Path path(sys_, solver, fmt::format("ind{}_", literals_++));
       path.start_anywhere();
       for (std::uint32_t k = 1; k <= q.checked_to && !q.stopped; ++k) {
-        const State& before = path.state(k - 1);
+        const Sym& before = path.state(k - 1);
         solver.add(good(q, before) || !sane(q, before));
         path.extend();
-        const State& now = path.state(k);
+        const Sym& now = path.state(k);
         const z3::expr lit = literal("ind");
         solver.add(z3::implies(lit, !good(q, now) && sane(q, now)));
         solver.add(path.simple());
@@ -448,7 +460,7 @@ class Engine {
 
   void finish() {
     const Pending& overflow = pending_.back();
-    const bool wraps = enc_.counts().bv() && overflow.decided && overflow.result.verdict == Verdict::violated;
+    const bool wraps = sys_.counts().bv() && overflow.decided && overflow.result.verdict == Verdict::violated;
     for (auto& q : pending_) {
       if (!q.property) continue;
       if (wraps && q.decided && q.result.verdict == Verdict::holds && q.query.builtin != Query::Builtin::counts_fit &&
@@ -456,7 +468,7 @@ class Engine {
         q.result.verdict = Verdict::inconclusive;
         q.result.message = fmt::format("{}; but a count wraps in {} (firmware-overflow), and past that the robot's "
                                        "counts are not the model's",
-                                       q.result.message, steps_text(overflow.result.evidence->steps.size()));
+                                       q.result.message, steps_text(overflow.result.evidence->length()));
       }
       if (q.decided) continue;
       q.result.verdict = Verdict::inconclusive;
@@ -473,15 +485,22 @@ class Engine {
     }
   }
 
+  const Symbolic& sys_;
   const model::CompiledModel& model_;
-  model::Mode mode_;
   Options options_;
-  z3::context ctx_;
-  Encoding enc_;
+  z3::context& ctx_;
   z3::solver solver_;
   Path path_;
   std::vector<Pending> pending_;
   std::optional<std::size_t> diameter_;
+  double probe_seconds_ = 0;
+  Clock::time_point started_;
+  std::vector<double> depth_seconds_;
+  double query_seconds() const {
+    double t = 0;
+    for (const auto& q : pending_) t += q.spent;
+    return t;
+  }
   std::uint64_t calls_ = 0;
   std::uint64_t literals_ = 0;
 };
@@ -492,7 +511,28 @@ std::optional<Report> check(const model::CompiledModel& model, model::Mode mode,
                             const std::vector<explorer::Property>& properties, const Options& options,
                             model::Diagnostics& diagnostics) {
   try {
-    Engine engine(model, mode, options);
+    z3::context ctx;
+    const Encoding enc(ctx, model, mode, options.theory, options.break_error_check_for_tests);
+    const detail::ColonySymbolic sys(enc);
+    Engine engine(sys, options);
+    return engine.run(properties, diagnostics);
+  } catch (const z3::exception& e) {
+    throw InternalError(std::string("Z3: ") + e.msg());
+  }
+}
+
+std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop) { return detail::robot_unsupported(loop); }
+
+std::optional<Report> check_robot(kilobot::RobotLoop& loop, model::Mode mode,
+                                  const std::vector<explorer::Property>& properties, const Options& options,
+                                  model::Diagnostics& diagnostics) {
+  if (auto why = detail::robot_unsupported(loop)) throw std::invalid_argument(*why);
+  try {
+    z3::context ctx;
+    const Encoding enc(ctx, loop.model(), mode, options.theory, options.break_error_check_for_tests,
+                       detail::loop_arrivals(loop));
+    const detail::RobotSymbolic sys(enc, loop);
+    Engine engine(sys, options);
     return engine.run(properties, diagnostics);
   } catch (const z3::exception& e) {
     throw InternalError(std::string("Z3: ") + e.msg());

@@ -45,7 +45,8 @@ z3::expr all_of(z3::context& ctx, const std::vector<z3::expr>& xs) {
 
 }  // namespace
 
-Encoding::Encoding(z3::context& ctx, const CompiledModel& model, Mode mode, Theory theory, bool break_error_check)
+Encoding::Encoding(z3::context& ctx, const CompiledModel& model, Mode mode, Theory theory, bool break_error_check,
+                   const Arrivals& arrivals)
     : ctx_(ctx), model_(model), mode_(mode), counts_(ctx, theory), break_error_check_(break_error_check) {
   // What an agent or environment can ever hold: an over-approximation of
   // its own (not the explorer's): the initial contents, every right side an
@@ -71,6 +72,38 @@ Encoding::Encoding(z3::context& ctx, const CompiledModel& model, Mode mode, Theo
       }
     }
   }
+  // growth: per (environment, object), every agent's most puts in one program
+  std::map<std::pair<EnvId, ObjectId>, std::uint64_t> growth;
+  for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
+    const auto& agent = m.agents()[a];
+    std::map<std::pair<EnvId, ObjectId>, std::uint64_t> most;
+    for (std::uint32_t p = 0; p < agent.program_count; ++p) {
+      const auto& prog = m.programs()[agent.first_program + p];
+      std::map<std::pair<EnvId, ObjectId>, std::uint64_t> puts;
+      for (std::uint32_t r = 0; r < prog.rule_count; ++r) {
+        const CompiledRule& rule = m.rules()[prog.first_rule + r];
+        std::vector<std::pair<EnvId, ObjectId>> keys;
+        for (const CompiledSimpleRule* s : {&rule.first, &rule.alternative}) {
+          if (s == &rule.alternative && !rule.checking) continue;
+          if (s->is_swap() && s->lhs != m.elementary_of(s->env)) keys.emplace_back(s->env, s->lhs);
+        }
+        std::sort(keys.begin(), keys.end());
+        keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+        for (const auto& k : keys) ++puts[k];
+      }
+      for (const auto& [k, n] : puts) most[k] = std::max(most[k], n);
+    }
+    for (const auto& [k, n] : most) growth[k] += n;
+  }
+  for (const auto& [env, o] : arrivals.env_objects) growth[{env, o}] += 1;  // one arrival per tick
+  for (const auto& [k, n] : growth) max_growth_ = std::max(max_growth_, n);
+  for (EnvId env = 0; env < m.environment_count(); ++env) {
+    for (ObjectId o = 0; o < objects; ++o) {
+      if (o != m.elementary_of(env)) max_initial_ = std::max<std::uint64_t>(max_initial_, init[m.env_word(env, o)]);
+    }
+  }
+  for (const auto& [a, o] : arrivals.agent_objects) agent_can_[a][o] = true;
+  for (const auto& [env, o] : arrivals.env_objects) env_can_[env][o] = true;
   for (EnvId env = 0; env < m.environment_count(); ++env) {
     for (ObjectId o = 0; o < objects; ++o) {
       if (init[m.env_word(env, o)] != 0) env_can_[env][o] = true;

@@ -69,10 +69,17 @@ struct StepVars {
   explicit StepVars(z3::context& ctx) : real(ctx.bool_val(false)) {}
 };
 
+/// Objects that something outside the colony may put in: a robot's input
+/// module into an agent, a message into an environment.
+struct Arrivals {
+  std::vector<std::pair<std::uint32_t, model::ObjectId>> agent_objects;
+  std::vector<std::pair<model::EnvId, model::ObjectId>> env_objects;
+};
+
 class Encoding {
  public:
   Encoding(z3::context& ctx, const model::CompiledModel& model, model::Mode mode, Theory theory,
-           bool break_error_check = false);
+           bool break_error_check = false, const Arrivals& arrivals = {});
 
   z3::context& ctx() const noexcept { return ctx_; }
   const model::CompiledModel& model() const noexcept { return model_; }
@@ -94,6 +101,12 @@ class Encoding {
   z3::expr can_act(const State& s) const;
   z3::expr halted(const State& s) const;    // a halted configuration: no error, nothing can act
   z3::expr terminal(const State& s) const;  // halted, error or wrapped: it repeats forever
+  /// The most one environment count can grow in one step (every agent
+  /// running its program that puts the most of it there), and the largest
+  /// count of the initial configuration: no count passes L before
+  /// (L + 1 - largest) / growth steps.
+  std::uint64_t max_growth() const noexcept { return max_growth_; }
+  std::uint64_t max_initial_count() const noexcept { return max_initial_; }
   /// Some environment count is above `limit`.
   z3::expr count_above(const State& s, std::uint64_t limit) const;
 
@@ -122,6 +135,7 @@ class Encoding {
   bool break_error_check_;
   std::vector<std::vector<bool>> agent_can_;  // [agent][object]
   std::vector<std::vector<bool>> env_can_;    // [environment][object]
+  std::uint64_t max_growth_ = 0, max_initial_ = 0;
 };
 
 }  // namespace xpmc::smt::detail

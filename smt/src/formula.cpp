@@ -1,8 +1,10 @@
 #include "formula.hpp"
 
+#include <algorithm>
+#include <iterator>
+
 #include <fmt/format.h>
 
-#include "xpmc/explorer/colony_system.hpp"
 
 namespace xpmc::smt::detail {
 
@@ -13,14 +15,14 @@ namespace {
 
 class Translator {
  public:
-  Translator(const Encoding& enc, const State& s, model::Diagnostics* d) : enc_(enc), s_(s), d_(d) {}
+  Translator(const Symbolic& sys, const Sym& s, model::Diagnostics* d) : sys_(sys), s_(s), d_(d) {}
 
   // A formula: an integer term means "> 0".
   std::optional<z3::expr> formula(const Expr& e) {
     auto t = bind(e);
     if (!t) return std::nullopt;
     if (t->is_bool()) return t;
-    return enc_.counts().term_lt(enc_.counts().term_lit(0), *t);
+    return sys_.counts().term_lt(sys_.counts().term_lit(0), *t);
   }
 
  private:
@@ -39,17 +41,17 @@ class Translator {
   }
 
   std::optional<z3::expr> builtin(const std::string& name) {
-    if (name == "halted" || name == "deadlock") return enc_.halted(s_);
-    if (name == "error") return s_.error;
-    if (name == "terminal") return enc_.terminal(s_);
-    if (name == "running") return !enc_.terminal(s_);
-    if (name == "initial") return enc_.is(s_, enc_.model().initial());
+    if (name == "halted" || name == "deadlock") return sys_.halted(s_);
+    if (name == "error") return sys_.error(s_);
+    if (name == "terminal") return sys_.terminal(s_);
+    if (name == "running") return !sys_.terminal(s_);
+    if (name == "initial") return sys_.initial(s_);
     return std::nullopt;
   }
 
   std::optional<z3::expr> bind(const Expr& e) {
-    const Counts& c = enc_.counts();
-    z3::context& ctx = enc_.ctx();
+    const Counts& c = sys_.counts();
+    z3::context& ctx = sys_.ctx();
     switch (e.op) {
       case Op::integer:
         if (c.bv() && (e.value > 0x7fffffffLL || e.value < -0x80000000LL)) {
@@ -63,20 +65,8 @@ class Translator {
       case Op::name:
         if (auto b = builtin(e.text)) return b;
         [[fallthrough]];
-      case Op::count: {
-        model::Diagnostics quiet;
-        auto atom = explorer::resolve_colony_atom(enc_.model(), e, d_ ? *d_ : quiet);
-        if (!atom) return std::nullopt;
-        if (atom->kind == explorer::ColonyAtom::Kind::colony_halted) {
-          return z3::ite(s_.halted[atom->index], c.term_lit(1), c.term_lit(0));
-        }
-        const auto& counts = atom->kind == explorer::ColonyAtom::Kind::agent ? s_.agent[atom->index] : s_.env[atom->index];
-        z3::expr sum = c.term_lit(0);
-        for (std::size_t o = 0; o < atom->objects.size(); ++o) {
-          if (atom->objects[o]) sum = sum + c.term(counts[o]);
-        }
-        return sum.simplify();
-      }
+      case Op::count:
+        return sys_.atom(e, s_, d_);
       case Op::add:
       case Op::sub: {
         auto a = term(e.args.at(0));
@@ -94,17 +84,11 @@ class Translator {
       case Op::le:
       case Op::gt:
       case Op::ge: {
+        if (auto sides = symbol_sides(e)) return compare(e.op, sides->first, sides->second);
         auto a = term(e.args.at(0));
         auto b = term(e.args.at(1));
         if (!a || !b) return std::nullopt;
-        switch (e.op) {
-          case Op::eq: return *a == *b;
-          case Op::ne: return *a != *b;
-          case Op::lt: return c.term_lt(*a, *b);
-          case Op::le: return c.term_le(*a, *b);
-          case Op::gt: return c.term_lt(*b, *a);
-          default: return c.term_le(*b, *a);
-        }
+        return compare(e.op, *a, *b);
       }
       case Op::not_: {
         auto a = formula(e.args.at(0));
@@ -131,6 +115,40 @@ class Translator {
     }
   }
 
+  z3::expr compare(Op op, const z3::expr& a, const z3::expr& b) const {
+    const Counts& c = sys_.counts();
+    switch (op) {
+      case Op::eq: return a == b;
+      case Op::ne: return a != b;
+      case Op::lt: return c.term_lt(a, b);
+      case Op::le: return c.term_le(a, b);
+      case Op::gt: return c.term_lt(b, a);
+      default: return c.term_le(b, a);
+    }
+  }
+
+  bool is_builtin(const Expr& x) const {
+    static const char* const names[] = {"halted", "deadlock", "error", "terminal", "running", "initial", "status"};
+    return x.op == Op::name && std::find(std::begin(names), std::end(names), x.text) != std::end(names);
+  }
+
+  // `led == red`: a plain name beside an enumerated observable is one of its symbols.
+  std::optional<std::pair<z3::expr, z3::expr>> symbol_sides(const Expr& e) {
+    for (int side = 0; side < 2; ++side) {
+      const Expr& t = e.args.at(static_cast<std::size_t>(side));
+      const Expr& sym = e.args.at(static_cast<std::size_t>(1 - side));
+      if (sym.op != Op::name || is_builtin(sym) || (t.op != Op::name && t.op != Op::count) || is_builtin(t)) continue;
+      const auto value = sys_.symbol(t, sym.text);
+      if (!value) continue;
+      auto resolved = sys_.atom(t, s_, nullptr);
+      if (!resolved) continue;
+      const z3::expr v = sys_.counts().term_lit(*value);
+      if (side == 0) return std::make_pair(*resolved, v);
+      return std::make_pair(v, *resolved);
+    }
+    return std::nullopt;
+  }
+
   // `status == halted` and friends; nothing when neither side is `status`.
   std::optional<z3::expr> status_test(const Expr& e) {
     const Expr& a = e.args.at(0);
@@ -148,8 +166,8 @@ class Translator {
     return std::nullopt;
   }
 
-  const Encoding& enc_;
-  const State& s_;
+  const Symbolic& sys_;
+  const Sym& s_;
   model::Diagnostics* d_;
   bool failed_ = false;
 };
@@ -164,9 +182,19 @@ bool is_state_formula(const Expr& e) {
   return true;
 }
 
-std::optional<z3::expr> state_formula(const Encoding& enc, const Expr& e, const State& s,
+std::optional<z3::expr> state_formula(const Symbolic& sys, const Expr& e, const Sym& s,
                                       model::Diagnostics* diagnostics) {
-  return Translator(enc, s, diagnostics).formula(e);
+  return Translator(sys, s, diagnostics).formula(e);
+}
+
+std::optional<std::string> unsupported_name(const Symbolic& sys, const Expr& e) {
+  if (e.op == Op::name) {
+    if (auto why = sys.unsupported_name(e.text)) return why;
+  }
+  for (const auto& a : e.args) {
+    if (auto why = unsupported_name(sys, a)) return why;
+  }
+  return std::nullopt;
 }
 
 std::optional<Query> query_of(const explorer::Property& p, std::string* why) {

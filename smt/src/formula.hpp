@@ -8,7 +8,7 @@
 
 #include <z3++.h>
 
-#include "encoding.hpp"
+#include "system.hpp"
 #include "xpmc/explorer/property.hpp"
 #include "xpmc/model/diagnostic.hpp"
 
@@ -16,8 +16,11 @@ namespace xpmc::smt::detail {
 
 /// A state formula (no CTL operator) on `s`. Reports what does not resolve
 /// into `diagnostics` when given, and returns nothing then.
-std::optional<z3::expr> state_formula(const Encoding& enc, const explorer::Expr& e, const State& s,
+std::optional<z3::expr> state_formula(const Symbolic& sys, const explorer::Expr& e, const Sym& s,
                                       model::Diagnostics* diagnostics);
+
+/// A name in `e` that `sys` cannot check, with why, if any.
+std::optional<std::string> unsupported_name(const Symbolic& sys, const explorer::Expr& e);
 
 bool is_state_formula(const explorer::Expr& e);
 

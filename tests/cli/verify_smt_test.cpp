@@ -146,15 +146,71 @@ TEST(VerifySmt, BitVectorsFindTheWrapOfAGrowingCount) {
       << r.out;
 }
 
-TEST(VerifySmt, RefusesTheRobotsLoopForNow) {
+TEST(VerifySmt, ChecksTheRobotsLoopAndLeavesFsmsToTheExplorer) {
+  const auto dir = temp_dir("smt_robot");
   VerifyOptions o;
   o.file = (xpmc::testing::source_dir() / "examples" / "segregation.lulu").string();
   o.engine = "smt";
   o.robot = true;
+  o.depth = 5;
+  o.properties = {"no_error", "reachable led == red",
+                  "stopped_red_naive: invariant motion == stop && led == red -> env[R] == 1"};
+  o.trace_dir = (dir / "traces").string();
+  auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "smt: encoded the robot's loop")) << r.out;
+  EXPECT_TRUE(contains(r.out, "a configuration where it fails is reachable in 5 steps")) << r.out;
+  // the robot traces replay tick by tick
+  std::size_t traces = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.trace_dir)) {
+    const auto rr = replay(o.file, entry.path().string());
+    EXPECT_NE(rr.code, xpmc::cli::kExitBadInput) << entry.path() << rr.out << rr.err;
+    ++traces;
+  }
+  EXPECT_EQ(traces, 2u);  // the witness of reachable, the counterexample of the invariant
+  // an FSM: refused by the SMT engine, the explorer's alone under both
+  o = VerifyOptions{};
+  o.file = "fsm:segregation";
+  o.engine = "smt";
   o.properties = {"no_error"};
-  const auto r = verify(o);
+  r = verify(o);
   EXPECT_EQ(r.code, xpmc::cli::kExitBadInput) << r.out << r.err;
-  EXPECT_TRUE(contains(r.err, "use --engine explicit there")) << r.err;
+  EXPECT_TRUE(contains(r.err, "not an FSM")) << r.err;
+  o.engine = "both";
+  r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitHolds) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "smt: not run here")) << r.out;
+}
+
+TEST(VerifySmt, BothEnginesAgreeOnEveryExampleFile) {
+  XPMC_REQUIRE_CORPUS();
+  const auto examples = xpmc::testing::source_dir() / "examples";
+  // segregation.props up to its swarm scenarios (the 3-leader swarm takes
+  // the explorer minutes under the sanitizers; the SMT engine skips swarms)
+  std::string text = xpmc::testing::read_text(examples / "segregation.props");
+  text = text.substr(0, text.find("%scenario scenarios/two_leaders.toml"));
+  for (std::size_t at = 0; (at = text.find("%scenario scenarios/", at)) != std::string::npos;) {
+    text.replace(at, 20, "%scenario " + (examples / "scenarios").string() + "/");
+    at += 10;
+  }
+  const auto dir = temp_dir("smt_examples");
+  const std::pair<std::string, std::string> files[] = {
+      {(examples / "segregation.lulu").string(), write(dir, "segregation.props", text)},
+      {(examples / "light_follower.lulu").string(), (examples / "light_follower.props").string()},
+      {(xpmc::testing::corpus_dir() / "lulu_kilobot_c__test_disperse.lulu").string(),
+       (examples / "dispersion.props").string()},
+  };
+  for (const auto& [model, props] : files) {
+    VerifyOptions o;
+    o.file = model;
+    o.property_files = {props};
+    o.engine = "both";
+    o.depth = 3;
+    const auto r = verify(o);
+    EXPECT_NE(r.code, xpmc::cli::kExitInternal) << model << r.out << r.err;
+    EXPECT_NE(r.code, xpmc::cli::kExitBadInput) << model << r.out << r.err;
+    EXPECT_FALSE(contains(r.err, "internal error")) << model << r.err;
+  }
 }
 
 TEST(VerifySmt, UnsupportedFormulasAreInconclusiveAndSaySo) {

@@ -22,6 +22,10 @@
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/colony_system.hpp"
 #include "xpmc/explorer/explore.hpp"
+#include "xpmc/explorer/robot_system.hpp"
+#include "xpmc/kilobot_abstraction/profile.hpp"
+#include "xpmc/kilobot_abstraction/robot.hpp"
+#include "xpmc/kilobot_abstraction/scenario.hpp"
 #include "xpmc/model/expand.hpp"
 #include "xpmc/model/source.hpp"
 #include "xpmc/model/validate.hpp"
@@ -215,7 +219,7 @@ void expect_agree(const Verdicts& v, const std::string& what, std::uint32_t dept
     if (state_property && e.verdict == ex::Verdict::violated && !e.evidence.empty() && s.evidence &&
         e.property->kind != ex::PropertyKind::reachable) {
       EXPECT_EQ(e.evidence.front().states.size() - 1 + (e.evidence.front().overflow ? 1 : 0),
-                s.evidence->steps.size())
+                s.evidence->length())
           << label;
     }
     if (state_property && e.verdict == ex::Verdict::violated && !e.evidence.empty() &&
@@ -442,9 +446,11 @@ TEST(SmtReplay, ATraceThatDoesNotReplayIsAnInternalError) {
   bad_target.configurations[1] = r->compiled->initial();
   EXPECT_THROW(xpmc::smt::replay(*r->compiled, Mode::lulu, Theory::integer, bad_target), xpmc::smt::InternalError);
   // an encoding that forgets the environment check finds a "finished" step
-  // where the model errs: the engine refuses its trace
+  // where the model errs (the second x taken leaves 255 in eight bits, a
+  // well-formed count): the engine refuses its trace
   o.break_error_check_for_tests = true;
-  const auto props2 = xt::parse_props("invariant env[x] == 1 || AG_1[x] + AG_2[x] == 1;\n");
+  o.theory = Theory::bitvector;
+  const auto props2 = xt::parse_props("invariant env[x] <= 1;\n");
   EXPECT_THROW(xpmc::smt::check(*r->compiled, Mode::lulu, props2.properties, o, d), xpmc::smt::InternalError);
 }
 
@@ -467,3 +473,100 @@ TEST(SmtBmc, ReportsUnresolvedAtomsAndUnsupportedFormulas) {
 }
 
 }  // namespace
+
+// --- the robot's loop ---------------------------------------------------------
+
+namespace robot {
+
+struct Case {
+  std::string model;     // a path
+  std::string scenario;  // a path, or empty: free inputs
+  std::string properties;
+};
+
+std::vector<Case> cases() {
+  const auto ex = [](const char* name) { return (xt::source_dir() / "examples" / name).string(); };
+  const auto sc = [](const char* name) { return (xt::source_dir() / "examples" / "scenarios" / name).string(); };
+  const std::string segregation =
+      "no_error;\ndeadlock_free;\ncounts_fit(1);\ninvariant led != red;\n"
+      "invariant motion == stop && led == red -> env[R] == 1;\nreachable led == white;\n"
+      "latency recv[R] ~> led == red <= 3;\ninvariant sent[*] <= 1;\nAG (recv[G] > 0 -> AF[<=2] led != off);\n";
+  const std::string disperse = "no_error;\ndeadlock_free;\nreachable motion == straight;\ninvariant led == off;\n";
+  return {
+      {ex("segregation.lulu"), "", segregation},
+      {ex("segregation.lulu"), sc("only_red.toml"), segregation},
+      {ex("segregation.lulu"), sc("crowd_limited.toml"), segregation},
+      {ex("light_follower.lulu"), "", "no_error;\ndeadlock_free;\ncounts_fit(1);\nreachable motion == left;\n"
+                                      "invariant led == off;\n"},
+      {(xt::corpus_dir() / "lulu_kilobot_c__test_disperse.lulu").string(), sc("always_near.toml"), disperse},
+      {(xt::corpus_dir() / "lulu_kilobot_c__test_disperse.lulu").string(), sc("always_far.toml"), disperse},
+  };
+}
+
+}  // namespace robot
+
+TEST(SmtRobot, AgreesWithTheExplorerOnTheExamplesAndTheirScenarios) {
+  XPMC_REQUIRE_CORPUS();
+  for (const auto& c : robot::cases()) {
+    auto r = xpmc::workload::load_file(c.model);
+    xpmc::kilobot::Scenario scenario;
+    std::optional<xpmc::model::SourceFile> file;
+    if (!c.scenario.empty()) {
+      std::string error;
+      file = xpmc::model::read_source_file(c.scenario, error);
+      ASSERT_TRUE(file) << error;
+      xpmc::model::Diagnostics d;
+      auto parsed = xpmc::kilobot::parse_scenario(*file, d);
+      ASSERT_TRUE(parsed) << xpmc::model::render(d, *file);
+      scenario = std::move(*parsed);
+    }
+    const auto& profile = xpmc::kilobot::builtin_profile();
+    const xpmc::kilobot::Controller controller{r->compiled.get(), nullptr};
+    xpmc::model::Diagnostics d;
+    ex::RobotSystem system(controller, profile, Mode::lulu, scenario, d);
+    ASSERT_FALSE(d.has_errors());
+    const auto props = xt::parse_props(c.properties);
+    auto explicit_checked = xt::check(system, props);
+    xpmc::kilobot::RobotLoop loop(controller, profile, Mode::lulu, scenario, d);
+    ASSERT_FALSE(xpmc::smt::robot_unsupported(loop));
+    for (Theory theory : {Theory::integer, Theory::bitvector}) {
+      xpmc::smt::Options o;
+      o.depth = 5;
+      o.theory = theory;
+      auto report = xpmc::smt::check_robot(loop, Mode::lulu, props.properties, o, d);
+      ASSERT_TRUE(report) << xpmc::model::render(d, *props.file);
+      Verdicts v;
+      v.explicit_results = explicit_checked.verdicts;
+      v.smt = std::move(*report);
+      expect_agree(v, fmt::format("{} {} ({})", c.model, c.scenario, xpmc::smt::to_string(theory)), o.depth);
+      // every trace was replayed tick by tick through the loop
+      for (const auto& res : v.smt.results) {
+        if (res.evidence) {
+          EXPECT_EQ(res.evidence->ticks.size() + 1, res.evidence->robot_states.size());
+        }
+      }
+    }
+  }
+}
+
+TEST(SmtRobot, RefusesWhatItDoesNotEncode) {
+  const auto& profile = xpmc::kilobot::builtin_profile();
+  auto r = xpmc::workload::load_file(xt::source_dir() / "examples" / "segregation.lulu");
+  xpmc::kilobot::Scenario slow;
+  slow.slow = true;
+  xpmc::model::Diagnostics d;
+  xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{r->compiled.get(), nullptr}, profile, Mode::lulu, slow, d);
+  const auto why = xpmc::smt::robot_unsupported(loop);
+  ASSERT_TRUE(why);
+  EXPECT_NE(why->find("slow"), std::string::npos) << *why;
+  const auto props = xt::parse_props("no_error;\n");
+  EXPECT_THROW(xpmc::smt::check_robot(loop, Mode::lulu, props.properties, {}, d), std::invalid_argument);
+  // `quiet` is left to the explicit engine
+  xpmc::kilobot::RobotLoop free_loop(xpmc::kilobot::Controller{r->compiled.get(), nullptr}, profile, Mode::lulu, {},
+                                     d);
+  const auto quiet = xt::parse_props("invariant quiet || !quiet;\n");
+  auto report = xpmc::smt::check_robot(free_loop, Mode::lulu, quiet.properties, {}, d);
+  ASSERT_TRUE(report);
+  EXPECT_EQ(report->results[0].verdict, ex::Verdict::inconclusive);
+  EXPECT_NE(report->results[0].message.find("quiet"), std::string::npos);
+}

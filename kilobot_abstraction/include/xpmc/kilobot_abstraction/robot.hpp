@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -169,7 +170,9 @@ class RobotLoop {
   std::string state_text(std::span<const std::uint32_t> state) const;
   std::string input_text(const TickInput& input) const;
 
- private:
+  /// The loop's tables as resolved against the controller and the scenario,
+  /// for engines that encode the same tick (the SMT encoding).
+  /// A request an input agent may hold, and the answers it may get.
   struct Answerable {
     std::uint32_t agent;
     model::ObjectId request;
@@ -179,6 +182,18 @@ class RobotLoop {
     std::uint32_t mask = 0;                                    // over receivable_
     std::vector<std::pair<std::size_t, model::ObjectId>> answers;  // (answerable index, response)
   };
+  const std::vector<Answerable>& answerables() const noexcept { return answerable_; }
+  /// The message sets a free tick allows, as masks over receivable().
+  const std::vector<std::uint32_t>& message_masks() const noexcept { return message_masks_; }
+  const std::vector<SequenceTick>& sequence() const noexcept { return sequence_; }
+  /// The END object (the colony's id), if the colony has one.
+  std::optional<model::ObjectId> end_object() const noexcept {
+    return end_ >= 0 ? std::optional<model::ObjectId>(static_cast<model::ObjectId>(end_)) : std::nullopt;
+  }
+  const std::vector<std::pair<model::ObjectId, Motion>>& motion_objects() const noexcept { return motion_objects_; }
+  const std::vector<std::pair<model::ObjectId, Colour>>& led_objects() const noexcept { return led_objects_; }
+
+ private:
   struct Out {
     std::vector<std::vector<std::uint32_t>>* states;
     std::vector<TickRecord>* records;

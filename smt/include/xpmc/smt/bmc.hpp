@@ -19,6 +19,7 @@
 
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/property.hpp"
+#include "xpmc/kilobot_abstraction/robot.hpp"
 #include "xpmc/model/compiled.hpp"
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/step.hpp"
@@ -59,13 +60,18 @@ struct TraceStep {
   model::StepError error;                                  // when status == error
 };
 
-/// A path from the initial configuration. When the last configuration is
+/// A path from the initial state: of a colony (its configurations and
+/// steps) or of a robot in its loop (the loop's state words, and each
+/// tick's inputs and step as the replay found them). When the last state is
 /// terminal (halted, error, or a count wrapped), `terminal` says so: it
 /// repeats forever.
 struct Trace {
-  std::vector<model::Configuration> configurations;  // [0] the initial one
+  std::vector<model::Configuration> configurations;  // a colony: [0] the initial one
   std::vector<TraceStep> steps;                      // steps[i] leads from configurations[i] to [i+1]
+  std::vector<std::vector<std::uint32_t>> robot_states;  // a robot: kilobot::RobotLoop's words, [0] initial
+  std::vector<kilobot::TickRecord> ticks;                // ticks[i] leads from robot_states[i] to [i+1]
   bool terminal = false;
+  std::size_t length() const noexcept { return robot_states.empty() ? steps.size() : robot_states.size() - 1; }
 };
 
 /// Replays a trace through model::Stepper: every step's choice must be one
@@ -99,6 +105,8 @@ struct Report {
   std::vector<Result> results;  // in the order of the properties
   std::vector<Finding> findings;
   std::uint32_t depth = 0;      // the deepest BMC step encoded
+  /// Seconds since the start when BMC finished each depth (0, 1, ...).
+  std::vector<double> depth_seconds;
   std::uint64_t solver_calls = 0;
   double seconds = 0;
 };
@@ -113,6 +121,18 @@ std::optional<std::string> unsupported(const explorer::Property& property);
 std::optional<Report> check(const model::CompiledModel& model, model::Mode mode,
                             const std::vector<explorer::Property>& properties, const Options& options,
                             model::Diagnostics& diagnostics);
+
+/// Why the SMT engine cannot encode this robot's loop (an FSM, a slow
+/// environment), if it cannot.
+std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop);
+
+/// Checks `properties` on a robot running its colony in the control loop
+/// (semantics.md section 7) under the loop's scenario, one step per tick.
+/// `loop` must be one robot_unsupported() accepts (else
+/// std::invalid_argument); the replay of every trace runs through it.
+std::optional<Report> check_robot(kilobot::RobotLoop& loop, model::Mode mode,
+                                  const std::vector<explorer::Property>& properties, const Options& options,
+                                  model::Diagnostics& diagnostics);
 
 /// Direct access to the encoding, for cross-checks against the explorer.
 class Unrolling {
