@@ -7,6 +7,7 @@ xpmc_module(smt
     src/formula.cpp
     src/replay.cpp
     src/robot.cpp
+    src/swarm.cpp
     src/system.cpp
   PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction xpmc::explorer
   PRIVATE_DEPS PkgConfig::Z3)

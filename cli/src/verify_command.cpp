@@ -510,7 +510,10 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       if (fsm) {
         why = "the SMT engine encodes a colony in the robot's loop, not an FSM";
       } else if (run.swarm_system) {
-        why = "the SMT encoding of a swarm of robots is not written yet";
+        if (auto no = smt::swarm_unsupported(run.swarm_system->swarm(),
+                                             options.theory == "bv" ? smt::Theory::bitvector : smt::Theory::integer)) {
+          why = *no;
+        }
       } else if (auto no = smt::robot_unsupported(run.robot_system->loop())) {
         why = *no;
       }
@@ -599,16 +602,23 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     so.interrupt = &g_interrupted;
     auto previous = std::signal(SIGINT, on_interrupt);
     try {
-      // a loop of its own for a robot: the SMT engine replays its traces through it
+      // a loop of its own for a robot or a swarm: the SMT engine replays its traces through it
       std::optional<kilobot::RobotLoop> loop;
-      if (robot_system) {
-        model::Diagnostics again;  // the same problems, already reported
-        loop.emplace(robot_system->loop().controller(), setup->profile, *mode, setup->scenario, again);
+      std::optional<kilobot::SwarmLoop> swarm;
+      model::Diagnostics again;  // the same problems, already reported
+      if (robot_system) loop.emplace(robot_system->loop().controller(), setup->profile, *mode, setup->scenario, again);
+      if (swarm_system) {
+        std::vector<kilobot::Controller> controllers;
+        for (std::size_t k = 0; k < swarm_system->swarm().follower_count(); ++k) {
+          controllers.push_back(swarm_system->swarm().loop(k).controller());
+        }
+        swarm.emplace(controllers, setup->profile, *mode, setup->scenario, again);
       }
       for (const auto& src : sources) {
         model::Diagnostics d;
-        auto report = loop ? smt::check_robot(*loop, *mode, src.properties, so, d)
-                           : smt::check(*runnable->compiled, *mode, src.properties, so, d);
+        auto report = loop    ? smt::check_robot(*loop, *mode, src.properties, so, d)
+                      : swarm ? smt::check_swarm(*swarm, *mode, src.properties, so, d)
+                              : smt::check(*runnable->compiled, *mode, src.properties, so, d);
         err << model::render(d, *src.file);
         if (!report) {
           std::signal(SIGINT, previous);
@@ -645,14 +655,39 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     if (t.terminal) r.loop_start = t.ticks.size();
     return r;
   };
+  auto swarm_of = [](const smt::Trace& t) {
+    SwarmTrace r;
+    r.states = t.robot_states;
+    r.ticks = t.swarm_ticks;
+    r.terminal_loop = t.terminal;
+    if (t.terminal) r.loop_start = t.swarm_ticks.size();
+    return r;
+  };
   auto smt_trace_json = [&](const smt::Trace& t, const std::string& what) {
+    if (swarm_system) {
+      return swarm_trace_json(swarm_of(t), swarm_system->swarm(), runnable, options.file, *mode, *setup, what);
+    }
     if (robot_system) {
       return robot_trace_json(robot_of(t), robot_system->loop(), runnable, options.file, *mode, *setup, what);
     }
     return trace_json(from_smt(t), *runnable, options.file, *mode, what);
   };
+  // One SMT evidence item of the JSON report, its trace written with --trace-dir.
+  auto smt_evidence_json = [&](const smt::Result& r, const ex::Property& p) {
+    auto t = smt_trace_json(*r.evidence, r.evidence_what);
+    nlohmann::json item = {{"what", r.evidence_what}, {"engine", "smt"}};
+    if (auto path = write_trace(t, p.name.empty() ? p.text : p.name); !path.empty()) item["trace_file"] = path;
+    item["trace"] = std::move(t);
+    return item;
+  };
+  const std::string encoded_what = swarm_system ? "the swarm's loops"
+                                   : robot      ? "the robot's loop"
+                                   : runnable->compiled->kind() == model::ModelKind::colony ? "the colony"
+                                                                                            : "the P swarm";
   auto smt_trace_text = [&](const smt::Trace& t, std::ostream& o) {
-    if (robot_system) {
+    if (swarm_system) {
+      print_swarm_trace(swarm_of(t), swarm_system->swarm(), o);
+    } else if (robot_system) {
       print_robot_trace(robot_of(t), robot_system->loop(), o);
     } else {
       print_trace(from_smt(t), *runnable->compiled, o);
@@ -673,7 +708,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
         doc["robot"] = {{"profile", run.context.profile.empty() ? std::string("kilobot") : run.context.profile},
                         {"scenario", run.context.scenario.empty() ? nlohmann::json(nullptr)
                                                                   : nlohmann::json(run.context.scenario)},
-                        {"swarm", false}};
+                        {"swarm", swarm_system != nullptr}};
       }
       doc["engine"] = "smt";
       doc["exploration"] = nullptr;
@@ -693,13 +728,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
         nlohmann::json j = property_json(*src->file, p, r.verdict, r.message, "smt");
         j["smt"] = smt_result_json(r);
         nlohmann::json ev = nlohmann::json::array();
-        if (r.evidence) {
-          auto t = smt_trace_json(*r.evidence, r.evidence_what);
-          nlohmann::json item = {{"what", r.evidence_what}};
-          if (auto path = write_trace(t, p.name.empty() ? p.text : p.name); !path.empty()) item["trace_file"] = path;
-          item["trace"] = std::move(t);
-          ev.push_back(std::move(item));
-        }
+        if (r.evidence) ev.push_back(smt_evidence_json(r, p));
         j["evidence"] = std::move(ev);
         j["run"] = run_index;
         json_properties.push_back(j);
@@ -710,14 +739,18 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       continue;
     }
     print_run_heading();
-    if (robot) {
+    if (swarm_system) {
+      const auto& sw = swarm_system->swarm();
+      out << fmt::format("\nswarm: {} robots ({} followers), {} links, under profile {}, scenario \"{}\"; one step "
+                         "per tick of the swarm",
+                         sw.robot_count(), sw.follower_count(), sw.scenario().links.size(), setup->profile.name,
+                         setup->scenario.name);
+    } else if (robot) {
       out << fmt::format("\nrobot: its control loop under profile {}, {}; one step per tick", setup->profile.name,
                          run.context.scenario.empty() ? std::string("free inputs")
                                                       : fmt::format("scenario \"{}\"", setup->scenario.name));
     }
-    out << fmt::format("\nsmt: encoded {} to depth {}, {} solver calls in {:.3f} s\n",
-                       robot ? "the robot's loop"
-                       : runnable->compiled->kind() == model::ModelKind::colony ? "the colony" : "the P swarm",
+    out << fmt::format("\nsmt: encoded {} to depth {}, {} solver calls in {:.3f} s\n", encoded_what,
                        smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
     for (const auto& f : smt_findings) {
       out << fmt::format("\n{}: {}\n    a shortest path there:\n", f.kind, f.message);
@@ -931,12 +964,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
         ev.push_back(std::move(item));
       }
       if (r.evidence.empty() && smt_of[index] && smt_of[index]->evidence && r.verdict == smt_of[index]->verdict) {
-        const smt::Result& sr = *smt_of[index];
-        auto t = smt_trace_json(*sr.evidence, sr.evidence_what);
-        nlohmann::json item = {{"what", sr.evidence_what}, {"engine", "smt"}};
-        if (auto path = write_trace(t, p.name.empty() ? p.text : p.name); !path.empty()) item["trace_file"] = path;
-        item["trace"] = std::move(t);
-        ev.push_back(std::move(item));
+        ev.push_back(smt_evidence_json(*smt_of[index], p));
       }
       j["evidence"] = std::move(ev);
       j["run"] = run_index;
@@ -992,9 +1020,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   if (options.engine == "both" && !run.smt_skipped.empty()) {
     out << fmt::format("smt: not run here: {}\n", run.smt_skipped);
   } else if (options.engine == "both") {
-    out << fmt::format("smt: encoded {} to depth {}, {} solver calls in {:.3f} s\n",
-                       robot ? "the robot's loop"
-                       : runnable->compiled->kind() == model::ModelKind::colony ? "the colony" : "the P swarm",
+    out << fmt::format("smt: encoded {} to depth {}, {} solver calls in {:.3f} s\n", encoded_what,
                        smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
   }
   for (std::size_t index = 0; index < results.size(); ++index) {

@@ -101,7 +101,7 @@ struct Pending {
 class Engine {
  public:
   Engine(const Symbolic& sys, const Options& options)
-      : sys_(sys), model_(sys.enc().model()), options_(options), ctx_(sys.ctx()), solver_(ctx_),
+      : sys_(sys), options_(options), ctx_(sys.ctx()), solver_(ctx_),
         path_(sys, solver_, "") {}
 
   std::optional<Report> run(const std::vector<explorer::Property>& properties, model::Diagnostics& d) {
@@ -253,12 +253,11 @@ class Engine {
   // The first depth at which some count can pass `limit` (a wrap in
   // bit-vectors: pass 255): before it the check cannot fail.
   std::size_t first_count_depth(std::uint64_t limit) const {
-    const auto& enc = sys_.enc();
     if (sys_.counts().bv()) limit = std::min<std::uint64_t>(limit, 255);
-    if (enc.max_initial_count() > limit) return 0;
-    if (enc.max_growth() == 0) return std::numeric_limits<std::size_t>::max();
-    const std::uint64_t gap = limit + 1 - enc.max_initial_count();
-    return static_cast<std::size_t>((gap + enc.max_growth() - 1) / enc.max_growth());
+    if (sys_.max_initial_count() > limit) return 0;
+    if (sys_.max_growth() == 0) return std::numeric_limits<std::size_t>::max();
+    const std::uint64_t gap = limit + 1 - sys_.max_initial_count();
+    return static_cast<std::size_t>((gap + sys_.max_growth() - 1) / sys_.max_growth());
   }
 
   // The depth after which `q` is decided by exhaustion, if any: a bounded
@@ -327,19 +326,9 @@ class Engine {
   }
 
   std::string overflow_message(const Trace& t) const {
-    const auto& last = t.robot_states.empty() ? t.configurations.back().words : t.robot_states.back();
-    for (model::EnvId env = 0; env < model_.environment_count(); ++env) {
-      for (model::ObjectId o = 0; o < model_.objects().size(); ++o) {
-        const auto v = last[model_.env_word(env, o)];
-        if (v > 255) {
-          return fmt::format("the count of {} in {} reaches {} in {}: the Kilobot firmware's uint8_t count would "
-                             "wrap",
-                             model_.objects()[o], env < model_.colonies().size()
-                                                      ? fmt::format("the env of colony {}", model_.colonies()[env].name)
-                                                      : std::string(model_.environment_name(env)),
-                             v, steps_text(t.length()));
-        }
-      }
+    const std::string where = sys_.count_past_255(t);
+    if (!where.empty()) {
+      return fmt::format("{} in {}: the Kilobot firmware's uint8_t count would wrap", where, steps_text(t.length()));
     }
     return fmt::format("a count passes 255 within step {}: the Kilobot firmware's uint8_t count wraps",
                        t.length());
@@ -486,7 +475,6 @@ class Engine {
   }
 
   const Symbolic& sys_;
-  const model::CompiledModel& model_;
   Options options_;
   z3::context& ctx_;
   z3::solver solver_;
@@ -537,6 +525,119 @@ std::optional<Report> check_robot(kilobot::RobotLoop& loop, model::Mode mode,
   } catch (const z3::exception& e) {
     throw InternalError(std::string("Z3: ") + e.msg());
   }
+}
+
+std::optional<std::string> swarm_unsupported(const kilobot::SwarmLoop& swarm, Theory theory) {
+  return detail::swarm_unsupported(swarm, theory);
+}
+
+namespace {
+// The encodings of a swarm's followers, each with what its links may bring.
+std::vector<std::unique_ptr<Encoding>> follower_encodings(z3::context& ctx, const kilobot::SwarmLoop& swarm,
+                                                          model::Mode mode, Theory theory, bool broken) {
+  std::vector<std::unique_ptr<Encoding>> out;
+  for (std::size_t k = 0; k < swarm.follower_count(); ++k) {
+    out.push_back(std::make_unique<Encoding>(ctx, swarm.loop(k).model(), mode, theory, broken,
+                                             detail::swarm_arrivals(swarm, k)));
+  }
+  return out;
+}
+std::vector<const Encoding*> pointers(const std::vector<std::unique_ptr<Encoding>>& encodings) {
+  std::vector<const Encoding*> out;
+  for (const auto& e : encodings) out.push_back(e.get());
+  return out;
+}
+}  // namespace
+
+std::optional<Report> check_swarm(kilobot::SwarmLoop& swarm, model::Mode mode,
+                                  const std::vector<explorer::Property>& properties, const Options& options,
+                                  model::Diagnostics& diagnostics) {
+  if (auto why = detail::swarm_unsupported(swarm, options.theory)) throw std::invalid_argument(*why);
+  if (swarm.follower_count() == 0) throw std::invalid_argument("the swarm has no follower");
+  try {
+    z3::context ctx;
+    const auto encodings = follower_encodings(ctx, swarm, mode, options.theory, options.break_error_check_for_tests);
+    const detail::SwarmSymbolic sys(pointers(encodings), swarm);
+    Engine engine(sys, options);
+    return engine.run(properties, diagnostics);
+  } catch (const z3::exception& e) {
+    throw InternalError(std::string("Z3: ") + e.msg());
+  }
+}
+
+struct LoopUnrolling::Impl {
+  z3::context ctx;
+  std::vector<std::unique_ptr<Encoding>> encodings;
+  std::unique_ptr<detail::Symbolic> sys;
+  z3::solver solver;
+  std::optional<detail::Sym> from, to;
+  std::unique_ptr<z3::expr> real;
+  explicit Impl() : solver(ctx) {}
+  void prepare() {
+    from.emplace(sys->fresh("f_"));
+    to.emplace(sys->fresh("g_"));
+    z3::expr_vector c(ctx);
+    const detail::Step st = sys->step(*from, *to, "u_", c);
+    for (unsigned i = 0; i < c.size(); ++i) solver.add(c[i]);
+    real = std::make_unique<z3::expr>(st.real);
+  }
+};
+
+LoopUnrolling::LoopUnrolling(kilobot::RobotLoop& loop, model::Mode mode, Theory theory)
+    : impl_(std::make_unique<Impl>()) {
+  if (auto why = detail::robot_unsupported(loop)) throw std::invalid_argument(*why);
+  impl_->encodings.push_back(
+      std::make_unique<Encoding>(impl_->ctx, loop.model(), mode, theory, false, detail::loop_arrivals(loop)));
+  impl_->sys = std::make_unique<detail::RobotSymbolic>(*impl_->encodings[0], loop);
+  impl_->prepare();
+}
+
+LoopUnrolling::LoopUnrolling(kilobot::SwarmLoop& swarm, model::Mode mode, Theory theory)
+    : impl_(std::make_unique<Impl>()) {
+  if (auto why = detail::swarm_unsupported(swarm, theory)) throw std::invalid_argument(*why);
+  impl_->encodings = follower_encodings(impl_->ctx, swarm, mode, theory, false);
+  impl_->sys = std::make_unique<detail::SwarmSymbolic>(pointers(impl_->encodings), swarm);
+  impl_->prepare();
+}
+
+LoopUnrolling::~LoopUnrolling() = default;
+
+std::optional<std::vector<std::vector<std::uint32_t>>> LoopUnrolling::successors(
+    const std::vector<std::uint32_t>& from, std::size_t limit) {
+  Impl& u = *impl_;
+  try {
+    u.solver.push();
+    u.solver.add(u.sys->is_words(*u.from, from));
+    u.solver.add(*u.real);
+    std::vector<std::vector<std::uint32_t>> out;
+    bool over = false;
+    while (u.solver.check() == z3::sat) {
+      if (out.size() == limit) {
+        over = true;
+        break;
+      }
+      const z3::model m = u.solver.get_model();
+      out.push_back(u.sys->words(m, *u.to));
+      z3::expr_vector differs(u.ctx);
+      for (const auto& v : u.to->vars) differs.push_back(v != m.eval(v, true));
+      u.solver.add(z3::mk_or(differs));
+    }
+    u.solver.pop();
+    if (over) return std::nullopt;
+    return out;
+  } catch (const z3::exception& e) {
+    throw InternalError(std::string("Z3: ") + e.msg());
+  }
+}
+
+bool LoopUnrolling::terminal(const std::vector<std::uint32_t>& from) {
+  Impl& u = *impl_;
+  u.solver.push();
+  u.solver.add(u.sys->is_words(*u.from, from));
+  u.solver.add(u.sys->terminal(*u.from));
+  const bool out = u.solver.check() == z3::sat;
+  u.solver.pop();
+  return out;
 }
 
 }  // namespace xpmc::smt

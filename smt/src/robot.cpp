@@ -74,14 +74,26 @@ Sym RobotSymbolic::fresh(const std::string& prefix) const {
   return s;
 }
 
-z3::expr RobotSymbolic::initial(const Sym& s) const {
-  const std::vector<std::uint32_t> init = loop_.initial();
+z3::expr RobotSymbolic::initial(const Sym& s) const { return is_words(s, loop_.initial()); }
+
+z3::expr RobotSymbolic::is_words(const Sym& s, const std::vector<std::uint32_t>& words) const {
   const std::uint32_t base = loop_.controller_words();
-  z3::expr out = enc_.is(s.colony, model::Configuration{{init.begin(), init.begin() + base}});
+  z3::expr out = enc_.is(s.colony, model::Configuration{{words.begin(), words.begin() + base}});
   for (std::uint32_t w = base; w < loop_.word_count(); ++w) {
-    out = out && s.extra[extra_index(w)] == counts().lit(init[w]);
+    out = out && s.extra[extra_index(w)] == counts().lit(words[w]);
   }
   return out;
+}
+
+std::vector<std::uint32_t> RobotSymbolic::words(const z3::model& m, const Sym& s) const {
+  model::Configuration c = enc_.decode(m, s.colony);
+  std::vector<std::uint32_t> w = std::move(c.words);
+  for (const auto& e : s.extra) w.push_back(static_cast<std::uint32_t>(counts().value(m, e)));
+  return w;
+}
+
+std::string RobotSymbolic::count_past_255(const Trace& t) const {
+  return t.robot_states.empty() ? std::string() : count_past(enc_.model(), t.robot_states.back());
 }
 
 z3::expr RobotSymbolic::well_formed(const Sym& s) const {
@@ -94,13 +106,26 @@ z3::expr RobotSymbolic::well_formed(const Sym& s) const {
   return out;
 }
 
-Step RobotSymbolic::step(const Sym& from, const Sym& to, const std::string& prefix,
-                         z3::expr_vector& constraints) const {
+z3::expr RobotSymbolic::may_hear(const Sym& s) const {
+  if (loop_.window_word() == RobotLoop::kNoWord) return ctx().bool_val(true);
+  const auto rate = *loop_.scenario().rate;
+  const std::uint32_t keep = rate.per > 1 ? (1u << (rate.per - 1)) - 1 : 0;
+  // popcount of the window below at_most: a table over its values
+  z3::expr below = ctx().bool_val(false);
+  for (std::uint32_t w = 0; w <= keep; ++w) {
+    if (static_cast<std::uint32_t>(std::popcount(w)) < rate.at_most) {
+      below = below || s.extra[extra_index(loop_.window_word())] == counts().lit(w);
+    }
+  }
+  return below;
+}
+
+Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints,
+                         const z3::expr& real, const Incoming* incoming) const {
   const auto& m = enc_.model();
   const Counts& c = counts();
   z3::context& cx = ctx();
   Step st(cx);
-  const z3::expr real = !terminal(from);
   st.real = real;
   const auto x = [&](std::uint32_t word) -> const z3::expr& { return from.extra[extra_index(word)]; };
 
@@ -112,47 +137,54 @@ Step RobotSymbolic::step(const Sym& from, const Sym& to, const std::string& pref
   const auto at = [&](std::size_t k) { return in_sequence && pos == c.lit(k); };
   const bool silent = has_sequence && loop_.scenario().after == kilobot::AfterSequence::silent;
 
-  // 1. messages: a set over receivable(), one arrival each
+  // 1. messages: free, a set over receivable() within the scenario, one
+  //    arrival each; or what the swarm's links bring
   const auto& receivable = loop_.receivable();
   std::vector<z3::expr> rx;
-  for (std::size_t i = 0; i < receivable.size(); ++i) rx.push_back(cx.bool_const(fmt::format("{}in{}", prefix, i).c_str()));
-  const auto mask_is = [&](std::uint32_t mask) {
-    z3::expr e = cx.bool_val(true);
-    for (std::size_t i = 0; i < rx.size(); ++i) e = e && ((mask >> i) & 1 ? rx[i] : !rx[i]);
-    return e;
-  };
   z3::expr any_rx = cx.bool_val(false);
-  for (const auto& r : rx) any_rx = any_rx || r;
-  z3::expr may_arrive = cx.bool_val(!silent);
+  State scratch = from.colony;
+  z3::expr wrap = cx.bool_val(false);
   std::uint32_t keep = 0;
   if (loop_.window_word() != RobotLoop::kNoWord) {
     const auto rate = *loop_.scenario().rate;
     keep = rate.per > 1 ? (1u << (rate.per - 1)) - 1 : 0;
-    // popcount of the window below at_most: a table over its values
-    z3::expr below = cx.bool_val(false);
-    for (std::uint32_t w = 0; w <= keep; ++w) {
-      if (static_cast<std::uint32_t>(std::popcount(w)) < rate.at_most) below = below || x(loop_.window_word()) == c.lit(w);
-    }
-    may_arrive = may_arrive && below;
   }
-  {
+  if (incoming) {
+    auto& env = scratch.env[m.in_global_env()];
+    for (ObjectId o = 0; o < incoming->added.size(); ++o) {
+      const z3::expr& n = incoming->added[o];
+      if (z3::eq(n, c.lit(0))) continue;
+      if (c.bv()) wrap = wrap || z3::ugt(c.wide(env[o]) + c.wide(n), c.wide_lit(255));
+      env[o] = env[o] + n;
+    }
+    for (ObjectId r : receivable) rx.push_back(c.gt(incoming->added[r], c.lit(0)));
+    any_rx = incoming->any;
+  } else {
+    for (std::size_t i = 0; i < receivable.size(); ++i) {
+      rx.push_back(cx.bool_const(fmt::format("{}in{}", prefix, i).c_str()));
+    }
+    const auto mask_is = [&](std::uint32_t mask) {
+      z3::expr e = cx.bool_val(true);
+      for (std::size_t i = 0; i < rx.size(); ++i) e = e && ((mask >> i) & 1 ? rx[i] : !rx[i]);
+      return e;
+    };
+    for (const auto& r : rx) any_rx = any_rx || r;
+    const z3::expr may_arrive = cx.bool_val(!silent) && may_hear(from);
     z3::expr sequenced = cx.bool_val(false);
     for (std::size_t k = 0; k < sequence.size(); ++k) sequenced = sequenced || (at(k) && mask_is(sequence[k].mask));
     z3::expr free_set = cx.bool_val(false);
     for (std::uint32_t mask : loop_.message_masks()) free_set = free_set || mask_is(mask);
     const z3::expr free_tick = z3::ite(may_arrive, free_set, mask_is(0));
     constraints.push_back(z3::implies(real, z3::ite(in_sequence, sequenced, free_tick)));
+    for (std::size_t i = 0; i < receivable.size(); ++i) {
+      z3::expr& v = scratch.env[m.in_global_env()][receivable[i]];
+      if (c.bv()) wrap = wrap || (rx[i] && v == c.lit(255));
+      v = v + bit(rx[i]);
+    }
   }
 
   // 2. the input module: each request held gets one of its answers
   const auto& answerables = loop_.answerables();
-  State scratch = from.colony;
-  z3::expr wrap = cx.bool_val(false);
-  for (std::size_t i = 0; i < receivable.size(); ++i) {
-    z3::expr& v = scratch.env[m.in_global_env()][receivable[i]];
-    if (c.bv()) wrap = wrap || (rx[i] && v == c.lit(255));
-    v = v + bit(rx[i]);
-  }
   // each answer as its index among the request's responses (ids may not fit 8 bits)
   std::vector<z3::expr> held, answer;
   const auto answer_is = [&](std::size_t j, ObjectId o) {
@@ -313,20 +345,14 @@ std::optional<std::string> RobotSymbolic::unsupported_name(std::string_view name
 
 Trace RobotSymbolic::decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
                             std::size_t last) const {
-  const auto words = [&](const Sym& s) {
-    model::Configuration c = enc_.decode(m, s.colony);
-    std::vector<std::uint32_t> w = std::move(c.words);
-    for (const auto& e : s.extra) w.push_back(static_cast<std::uint32_t>(counts().value(m, e)));
-    return w;
-  };
   Trace t;
-  t.robot_states.push_back(words(states[0]));
+  t.robot_states.push_back(words(m, states[0]));
   for (std::size_t i = 1; i <= last; ++i) {
     if (!m.eval(steps[i - 1].real, true).is_true()) {
       t.terminal = true;
       break;
     }
-    t.robot_states.push_back(words(states[i]));
+    t.robot_states.push_back(words(m, states[i]));
   }
   if (!t.terminal && m.eval(terminal(states[t.robot_states.size() - 1]), true).is_true()) t.terminal = true;
   return t;

@@ -12,6 +12,32 @@ z3::expr Symbolic::equal(const Sym& a, const Sym& b) const {
   return eqs.empty() ? ctx().bool_val(true) : z3::mk_and(eqs);
 }
 
+z3::expr Symbolic::is_words(const Sym&, const std::vector<std::uint32_t>&) const {
+  throw std::logic_error("is_words: not a robot or a swarm");
+}
+
+std::vector<std::uint32_t> Symbolic::words(const z3::model&, const Sym&) const {
+  throw std::logic_error("words: not a robot or a swarm");
+}
+
+std::string count_past(const model::CompiledModel& m, std::span<const std::uint32_t> words) {
+  for (model::EnvId env = 0; env < m.environment_count(); ++env) {
+    for (model::ObjectId o = 0; o < m.objects().size(); ++o) {
+      const auto v = words[m.env_word(env, o)];
+      if (v <= 255) continue;
+      return fmt::format("the count of {} in {} reaches {}", m.objects()[o],
+                         env < m.colonies().size() ? fmt::format("the env of colony {}", m.colonies()[env].name)
+                                                   : std::string(m.environment_name(env)),
+                         v);
+    }
+  }
+  return {};
+}
+
+std::string Symbolic::count_past_255(const Trace& t) const {
+  return t.configurations.empty() ? std::string() : count_past(enc_.model(), t.configurations.back().words);
+}
+
 Sym ColonySymbolic::fresh(const std::string& prefix) const {
   Sym s(ctx());
   s.colony = enc_.fresh(prefix);

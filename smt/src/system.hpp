@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "encoding.hpp"
 #include "xpmc/explorer/property.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
+#include "xpmc/kilobot_abstraction/swarm.hpp"
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/smt/bmc.hpp"
 
@@ -25,6 +27,7 @@ struct Sym {
   State colony;                  // the controller's configuration
   std::vector<z3::expr> extra;   // a robot: its loop's words past the colony's, in RobotLoop's layout (count sort)
   z3::expr stopped;              // a robot: the colony halted, the robot stopped for good
+  std::vector<Sym> parts;        // a swarm of robots: each follower's state (extra: the links' words)
   std::vector<z3::expr> vars;    // every variable of the state
   explicit Sym(z3::context& ctx) : colony(ctx), stopped(ctx.bool_val(false)) {}
 };
@@ -52,12 +55,25 @@ class Symbolic {
   /// or wrapped), which repeats forever.
   virtual z3::expr halted(const Sym& s) const = 0;
   virtual z3::expr terminal(const Sym& s) const = 0;
-  z3::expr error(const Sym& s) const { return s.colony.error; }
-  z3::expr wrapped(const Sym& s) const { return s.colony.wrapped; }
-  z3::expr count_above(const Sym& s, std::uint64_t limit) const { return enc_.count_above(s.colony, limit); }
+  virtual z3::expr error(const Sym& s) const { return s.colony.error; }
+  virtual z3::expr wrapped(const Sym& s) const { return s.colony.wrapped; }
+  /// Some environment count is above `limit`.
+  virtual z3::expr count_above(const Sym& s, std::uint64_t limit) const { return enc_.count_above(s.colony, limit); }
+  /// A bound on how fast counts grow (Encoding::max_growth), and the
+  /// largest count at the start: no count passes L within fewer steps.
+  virtual std::uint64_t max_growth() const { return enc_.max_growth(); }
+  virtual std::uint64_t max_initial_count() const { return enc_.max_initial_count(); }
+  /// Where the last state of `t` holds a count past 255 ("the count of x
+  /// in the env of colony c reaches 256"), or empty.
+  virtual std::string count_past_255(const Trace& t) const;
   z3::expr equal(const Sym& a, const Sym& b) const;
 
   virtual Step step(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints) const = 0;
+
+  /// A robot or a swarm: `s` is the loop's state `words`, and the words of
+  /// `s` in a model (for the cross-checks of LoopUnrolling).
+  virtual z3::expr is_words(const Sym& s, const std::vector<std::uint32_t>& words) const;
+  virtual std::vector<std::uint32_t> words(const z3::model& m, const Sym& s) const;
 
   /// An atom (a count or a name) that is not one of the checker's own
   /// names; nothing (reported when `d` is given) when it does not resolve.
@@ -100,13 +116,32 @@ class ColonySymbolic final : public Symbolic {
 /// encoded (robot_unsupported says so).
 class RobotSymbolic final : public Symbolic {
  public:
+  /// What a swarm's links bring into the robot in one tick: per object of
+  /// its model, how many messages carrying it count (count sort), and
+  /// whether anything arrived at all.
+  struct Incoming {
+    std::vector<z3::expr> added;
+    z3::expr any;
+  };
   RobotSymbolic(const Encoding& enc, kilobot::RobotLoop& loop);
+  const kilobot::RobotLoop& loop() const noexcept { return loop_; }
   Sym fresh(const std::string& prefix) const override;
   z3::expr initial(const Sym& s) const override;
   z3::expr well_formed(const Sym& s) const override;
   z3::expr halted(const Sym& s) const override { return s.stopped && !s.colony.error && !s.colony.wrapped; }
   z3::expr terminal(const Sym& s) const override { return s.stopped || s.colony.error || s.colony.wrapped; }
-  Step step(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints) const override;
+  Step step(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints) const override {
+    return tick(from, to, prefix, constraints, !terminal(from), nullptr);
+  }
+  /// One tick when `real` (else `to` repeats `from`): with the scenario's
+  /// free messages, or with what a swarm's links bring (`incoming`).
+  Step tick(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints,
+            const z3::expr& real, const Incoming* incoming) const;
+  /// Messages may arrive now: the rate limit's window allows it.
+  z3::expr may_hear(const Sym& s) const;
+  z3::expr is_words(const Sym& s, const std::vector<std::uint32_t>& words) const override;
+  std::vector<std::uint32_t> words(const z3::model& m, const Sym& s) const override;
+  std::string count_past_255(const Trace& t) const override;
   std::optional<z3::expr> atom(const explorer::Expr& e, const Sym& s, model::Diagnostics* d) const override;
   std::optional<std::int64_t> symbol(const explorer::Expr& term, std::string_view name) const override;
   std::optional<std::string> unsupported_name(std::string_view name) const override;
@@ -120,10 +155,68 @@ class RobotSymbolic final : public Symbolic {
   kilobot::RobotLoop& loop_;
 };
 
+/// A swarm of robots in their loops (kilobot::SwarmLoop): each follower a
+/// RobotSymbolic on its own encoding, the links' words (up, the last
+/// message heard), leaders as constants. One step is one tick of the whole
+/// swarm; it is terminal when every follower has stopped or one is in
+/// error (or wrapped).
+class SwarmSymbolic final : public Symbolic {
+ public:
+  /// `encodings[k]` is follower k's, built with swarm_arrivals(swarm, k).
+  SwarmSymbolic(const std::vector<const Encoding*>& encodings, kilobot::SwarmLoop& swarm);
+  Sym fresh(const std::string& prefix) const override;
+  z3::expr initial(const Sym& s) const override;
+  z3::expr well_formed(const Sym& s) const override;
+  z3::expr halted(const Sym& s) const override;
+  z3::expr terminal(const Sym& s) const override;
+  z3::expr error(const Sym& s) const override;
+  z3::expr wrapped(const Sym& s) const override;
+  z3::expr count_above(const Sym& s, std::uint64_t limit) const override;
+  std::uint64_t max_growth() const override;
+  std::uint64_t max_initial_count() const override;
+  std::string count_past_255(const Trace& t) const override;
+  Step step(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints) const override;
+  z3::expr is_words(const Sym& s, const std::vector<std::uint32_t>& words) const override;
+  std::vector<std::uint32_t> words(const z3::model& m, const Sym& s) const override;
+  std::optional<z3::expr> atom(const explorer::Expr& e, const Sym& s, model::Diagnostics* d) const override;
+  std::optional<std::int64_t> symbol(const explorer::Expr& term, std::string_view name) const override;
+  std::optional<std::string> unsupported_name(std::string_view name) const override;
+  Trace decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
+               std::size_t last) const override;
+  void replay(Trace& trace) const override;
+
+ private:
+  // `robot[i].rest`: the robot and the rest, or nothing (reported to `d`).
+  struct Named {
+    std::size_t robot;
+    std::string rest;
+  };
+  std::optional<Named> named(const explorer::Expr& e, model::Diagnostics* d) const;
+  // What link l carries now, in the receiver's objects: per object, when.
+  std::vector<std::pair<model::ObjectId, z3::expr>> carried(const Sym& s, std::size_t link) const;
+  z3::expr code(const Sym& s, std::size_t link) const;  // the message's bitmask over the sender's sendable objects
+  z3::expr moves(const Sym& s, std::size_t robot) const;
+
+  kilobot::SwarmLoop& swarm_;
+  std::vector<RobotSymbolic> parts_;
+};
+
+/// "the count of x in the env of colony c reaches 256" when `words` (a
+/// configuration's, then maybe a loop's) hold an environment count past
+/// 255; else empty.
+std::string count_past(const model::CompiledModel& model, std::span<const std::uint32_t> words);
+
 /// What the robot's loop may bring into its colony.
 Arrivals loop_arrivals(const kilobot::RobotLoop& loop);
+/// What follower k of a swarm may get: its loop's answers, and per link
+/// into it each object the link may carry (once per link: the growth bound
+/// counts every message).
+Arrivals swarm_arrivals(const kilobot::SwarmLoop& swarm, std::size_t follower);
 
 /// Why the SMT engine cannot encode this robot's loop, if it cannot.
 std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop);
+/// Why it cannot encode this swarm (a follower's loop it cannot encode, a
+/// link memory too wide for 8 bits), if it cannot.
+std::optional<std::string> swarm_unsupported(const kilobot::SwarmLoop& swarm, Theory theory);
 
 }  // namespace xpmc::smt::detail

@@ -9,6 +9,7 @@
 
 #include "corpus.hpp"
 #include "exit_codes.hpp"
+#include "small_models.hpp"
 #include "verify_command.hpp"
 #include "verify_testing.hpp"
 
@@ -34,17 +35,6 @@ const char* const kRace = R"(pi = {
 }
 )";
 
-// env grows by one x and one y every two steps.
-const char* const kPairs = R"(pi = {
-    A = {x, y};
-    e = e;
-    f = f;
-    n = 2;
-    env = {};
-    B = {AG_1};
-        AG_1 = ({e, e}; < e->x, e->y >, < x<->e, y<->e >);
-}
-)";
 
 TEST(VerifySmt, FindsTheErrorAndWritesATraceThatReplays) {
   const auto dir = temp_dir("smt_race");
@@ -93,7 +83,7 @@ TEST(VerifySmt, JsonReportCarriesTheEngineAndItsFigures) {
 TEST(VerifySmt, InductionProvesWhatExplorationLeavesOpen) {
   const auto dir = temp_dir("smt_pairs");
   VerifyOptions o;
-  o.file = write(dir, "pairs.lulu", kPairs);
+  o.file = write(dir, "pairs.lulu", xpmc::testing::kPairs);
   o.properties = {"invariant env[x] == env[y]"};
   o.depth = 4;
   o.engine = "explicit";
@@ -134,7 +124,7 @@ TEST(VerifySmt, BothEnginesAgreeOnTheCorpus) {
 TEST(VerifySmt, BitVectorsFindTheWrapOfAGrowingCount) {
   const auto dir = temp_dir("smt_bv");
   VerifyOptions o;
-  o.file = write(dir, "pairs.lulu", kPairs);
+  o.file = write(dir, "pairs.lulu", xpmc::testing::kPairs);
   o.engine = "smt";
   o.theory = "bv";
   o.depth = 520;
@@ -182,13 +172,45 @@ TEST(VerifySmt, ChecksTheRobotsLoopAndLeavesFsmsToTheExplorer) {
   EXPECT_TRUE(contains(r.out, "smt: not run here")) << r.out;
 }
 
+TEST(VerifySmt, ChecksASwarmOfRobotsAndItsTracesReplay) {
+  const auto dir = temp_dir("smt_swarm");
+  const auto examples = xpmc::testing::source_dir() / "examples";
+  VerifyOptions o;
+  o.file = (examples / "segregation.lulu").string();
+  o.scenario = (examples / "scenarios" / "two_leaders.toml").string();
+  o.engine = "smt";
+  o.depth = 5;
+  o.properties = {"no_error", "never_green: invariant robot[4].led != green", "reachable robot[3].led == red",
+                  "invariant robot[3].led != green"};
+  o.trace_dir = (dir / "traces").string();
+  auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "smt: encoded the swarm's loops")) << r.out;
+  EXPECT_TRUE(contains(r.out, "swarm: 5 robots (2 followers)")) << r.out;
+  EXPECT_TRUE(contains(r.out, "a configuration where it fails is reachable in 4 steps")) << r.out;
+  std::size_t traces = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.trace_dir)) {
+    const auto rr = replay(o.file, entry.path().string());
+    EXPECT_EQ(rr.code, xpmc::cli::kExitHolds) << entry.path() << rr.out << rr.err;
+    ++traces;
+  }
+  EXPECT_EQ(traces, 2u);  // the counterexample to never_green, the witness of the reachable
+  // both engines: the same verdicts
+  o.engine = "both";
+  o.trace_dir.clear();
+  o.depth = 3;
+  r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
+  EXPECT_FALSE(contains(r.out, "smt: not run here")) << r.out;
+}
+
 TEST(VerifySmt, BothEnginesAgreeOnEveryExampleFile) {
   XPMC_REQUIRE_CORPUS();
   const auto examples = xpmc::testing::source_dir() / "examples";
-  // segregation.props up to its swarm scenarios (the 3-leader swarm takes
-  // the explorer minutes under the sanitizers; the SMT engine skips swarms)
+  // segregation.props up to its 4-follower swarm (614 656 states, minutes
+  // for the explorer under the sanitizers)
   std::string text = xpmc::testing::read_text(examples / "segregation.props");
-  text = text.substr(0, text.find("%scenario scenarios/two_leaders.toml"));
+  text = text.substr(0, text.find("%scenario scenarios/segregated.toml"));
   for (std::size_t at = 0; (at = text.find("%scenario scenarios/", at)) != std::string::npos;) {
     text.replace(at, 20, "%scenario " + (examples / "scenarios").string() + "/");
     at += 10;

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "explorer_testing.hpp"
+#include "small_models.hpp"
 #include "xpmc/explorer/robot_system.hpp"
 #include "xpmc/explorer/swarm_system.hpp"
 
@@ -25,102 +26,7 @@ using xpmc::model::Diagnostics;
 using xpmc::model::Mode;
 using xpmc::model::SourceFile;
 using Words = std::vector<std::uint32_t>;
-
-// r takes an R whenever one is in in_global_env and drops the one it
-// holds: robot states A (r holds {e, e}) and B ({e, R}, R just arrived).
-constexpr const char* kReceiver = R"(pswarm = {
-    global_env = {};
-    in_global_env = {};
-    out_global_env = {};
-    C = {c};
-    c = {
-        A = {R};
-        e = e;
-        f = f;
-        n = 2;
-        env = {};
-        B = {r};
-        r = ({e, e}; < e<I=>R / e->e, e->e >, < e<I=>R / e->e, R->e >);
-    };
-}
-)";
-
-// The receiver with motors that alternate stop / straight.
-constexpr const char* kMover = R"(pswarm = {
-    global_env = {};
-    in_global_env = {};
-    out_global_env = {};
-    C = {c};
-    c = {
-        A = {R, m_0, m_S};
-        e = e;
-        f = f;
-        n = 2;
-        env = {};
-        B = {r, motion};
-        r = ({e, e}; < e<I=>R / e->e, e->e >, < e<I=>R / e->e, R->e >);
-        motion = ({m_0, e}; < m_0->m_S, e->e >, < m_S->m_0, e->e >);
-    };
-}
-)";
-
-// The receiver with an LED that is red from the first tick on.
-constexpr const char* kRedReceiver = R"(pswarm = {
-    global_env = {};
-    in_global_env = {};
-    out_global_env = {};
-    C = {c};
-    c = {
-        A = {R, c_R};
-        e = e;
-        f = f;
-        n = 2;
-        env = {};
-        B = {r, led_rgb};
-        r = ({e, e}; < e<I=>R / e->e, e->e >, < e<I=>R / e->e, R->e >);
-        led_rgb = ({c_R, e}; < c_R->c_R, e->e >);
-    };
-}
-)";
-
-// Keeps every R that arrives in in_global_env.
-constexpr const char* kHoarder = R"(pswarm = {
-    global_env = {};
-    in_global_env = {};
-    out_global_env = {};
-    C = {c};
-    c = {
-        A = {R, Z};
-        e = e;
-        f = f;
-        n = 2;
-        env = {};
-        B = {r};
-        r = ({e, e}; < e->e, e->e >, < Z<I=>R, e->e >);
-    };
-}
-)";
-
-// Sends R from its second tick on.
-constexpr const char* kBeacon = R"(pswarm = {
-    global_env = {};
-    in_global_env = {};
-    out_global_env = {};
-    C = {c};
-    c = {
-        A = {R, END};
-        e = e;
-        f = f;
-        n = 2;
-        env = {};
-        B = {command};
-        command = ({R, END}; < R<=O>e, END<=O>e >, < e->e, e->e >);
-    };
-}
-)";
-
-constexpr const char* kLeaderR = "[[robot]]\nrole = \"leader\"\nsends = [\"R\"]\nled = \"blue\"\n";
-constexpr const char* kFollower = "[[robot]]\nrole = \"follower\"\n";
+using namespace xpmc::testing;  // the small followers (small_models.hpp)
 
 kb::Scenario scenario_of(const std::string& text) {
   Diagnostics d;

@@ -19,10 +19,12 @@
 #include "../explorer/explorer_testing.hpp"
 #include "corpus.hpp"
 #include "generated_models.hpp"
+#include "small_models.hpp"
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/colony_system.hpp"
 #include "xpmc/explorer/explore.hpp"
 #include "xpmc/explorer/robot_system.hpp"
+#include "xpmc/explorer/swarm_system.hpp"
 #include "xpmc/kilobot_abstraction/profile.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
 #include "xpmc/kilobot_abstraction/scenario.hpp"
@@ -313,19 +315,9 @@ TEST(SmtBmc, VerdictsAgreeWithTheExplorerOnTheCorpusAndTheExamples) {
 
 // An agent that puts an x and a y into env every two steps: env grows
 // without bound, so exploration can only stop at its count bound.
-constexpr const char* kPairs = R"(pi = {
-    A = {x, y};
-    e = e;
-    f = f;
-    n = 2;
-    env = {};
-    B = {AG_1};
-        AG_1 = ({e, e}; < e->x, e->y >, < x<->e, y<->e >);
-}
-)";
 
 TEST(SmtInduction, ProvesAnInvariantOfAnUnboundedEnvironment) {
-  auto r = xpmc::workload::load_text("pairs.lulu", kPairs);
+  auto r = xpmc::workload::load_text("pairs.lulu", xt::kPairs);
   const auto props = xt::parse_props("invariant env[x] == env[y];\ninvariant env[x] <= 1000;\n");
   xpmc::smt::Options o;
   o.depth = 6;
@@ -569,4 +561,273 @@ TEST(SmtRobot, RefusesWhatItDoesNotEncode) {
   ASSERT_TRUE(report);
   EXPECT_EQ(report->results[0].verdict, ex::Verdict::inconclusive);
   EXPECT_NE(report->results[0].message.find("quiet"), std::string::npos);
+}
+
+// --- the encoded tick against the loops' own ------------------------------------
+
+namespace loops {
+
+namespace kb = xpmc::kilobot;
+
+// Bit-vector counts wrap: compare the low 8 bits of every word there.
+std::set<Words> normalised(std::vector<Words> states, bool bv) {
+  std::set<Words> out;
+  for (auto& w : states) {
+    if (bv) {
+      for (auto& x : w) x &= 0xffu;
+    }
+    out.insert(std::move(w));
+  }
+  return out;
+}
+
+// At the first `states` states of a plain search over the loop, the
+// encoded tick has the loop's successors, and it is terminal where the loop
+// has no tick.
+template <typename Loop>
+void expect_same_ticks(Loop& loop, Mode mode, std::size_t states, const std::string& what) {
+  const xt::Naive n = xt::naive(loop, states);
+  for (Theory theory : {Theory::integer, Theory::bitvector}) {
+    const bool bv = theory == Theory::bitvector;
+    xpmc::smt::LoopUnrolling u(loop, mode, theory);
+    for (std::size_t i = 0; i < std::min(states, n.all.size()); ++i) {
+      const Words& s = n.all[i];
+      if (bv && std::any_of(s.begin(), s.end(), [](std::uint32_t w) { return w > 255; })) continue;
+      const auto status = loop.expand(s);
+      std::vector<Words> want;
+      for (std::size_t k = 0; k < loop.successor_count(); ++k) {
+        want.emplace_back(loop.successor(k).begin(), loop.successor(k).end());
+      }
+      auto got = u.successors(s, 20000);
+      ASSERT_TRUE(got) << what << ": more than 20000 successors";
+      EXPECT_EQ(normalised(*got, bv), normalised(want, bv))
+          << what << " (" << xpmc::smt::to_string(theory) << ") from\n" << loop.state_text(s);
+      EXPECT_EQ(u.terminal(s), status != StepStatus::finished) << what << " at\n" << loop.state_text(s);
+    }
+  }
+}
+
+kb::Scenario scenario_of(const std::string& text) {
+  xpmc::model::Diagnostics d;
+  const xpmc::model::SourceFile file("swarm.toml", text);
+  auto s = kb::parse_scenario(file, d);
+  EXPECT_TRUE(s) << xpmc::model::render(d, file);
+  return s ? *s : kb::Scenario{};
+}
+
+kb::Scenario scenario_file(const std::string& name) {
+  std::string error;
+  auto file = xpmc::model::read_source_file((xt::source_dir() / "examples" / "scenarios" / name).string(), error);
+  EXPECT_TRUE(file) << error;
+  return file ? scenario_of(file->text()) : kb::Scenario{};
+}
+
+struct SwarmCase {
+  std::string what;
+  std::vector<std::string> followers;  // Lulu texts, one per follower
+  kb::Scenario scenario;
+  std::string properties;
+  std::size_t tick_states;  // states at which the ticks are compared
+  std::uint32_t depth;      // BMC depth of the verdict check
+};
+
+const std::string kLeaderR = xt::kLeaderR, kFollower = xt::kFollower;
+constexpr const char* kLeaderG = "[[robot]]\nrole = \"leader\"\nsends = [\"G\"]\nled = \"green\"\n";
+
+std::vector<SwarmCase> swarm_cases() {
+  const auto text = [](const char* name) {
+    std::string error;
+    auto f = xpmc::model::read_source_file((xt::source_dir() / "examples" / name).string(), error);
+    EXPECT_TRUE(f) << error;
+    return f ? std::string(f->text()) : std::string();
+  };
+  const std::string seg = text("segregation.lulu");
+  const std::string small = "no_error;\ndeadlock_free;\ncounts_fit(1);\nreachable robot[1].r[R] > 0;\n"
+                            "invariant robot[1].recv[R] <= 1;\n";
+  const std::string pair = "no_error;\ndeadlock_free;\ncounts_fit(1);\nreachable robot[1].command[R] == 0;\n"
+                           "reachable robot[2].recv[R] > 0;\ninvariant robot[2].r[R] == 0 || robot[1].sent[R] == 1;\n";
+  const std::string segregation =
+      "no_error;\ndeadlock_free;\ncounts_fit(1);\nreachable robot[{f}].led == red;\ninvariant robot[{f}].led != green;\n"
+      "invariant robot[0].led == red && robot[0].sent[R] == 1 && robot[0].motion == stop;\n"
+      "latency robot[{f}].recv[R] ~> robot[{f}].led == red <= 3;\n"
+      "AG (robot[{f}].recv[R] > 0 -> AF[<=2] robot[{f}].led != off);\nreachable robot[{g}].sent[R] > 0;\n";
+  const auto seg_props = [&](int f, int g) {
+    return fmt::format(fmt::runtime(segregation), fmt::arg("f", f), fmt::arg("g", g));
+  };
+  return {
+      {"1 leader, 2 followers", {xt::kReceiver, xt::kReceiver},
+       scenario_of("links = [[0, 1], [0, 2]]\n" + kLeaderR + kFollower + kFollower), small, 10, 4},
+      {"1 leader, 2 followers, always", {xt::kReceiver, xt::kReceiver},
+       scenario_of("hearing = \"always\"\nlinks = [[0, 1], [0, 2]]\n" + kLeaderR + kFollower + kFollower), small, 10,
+       4},
+      {"a follower hears a follower", {xt::kBeacon, xt::kReceiver},
+       scenario_of("links = [[0, 1]]\n" + kFollower + kFollower),
+       "no_error;\ndeadlock_free;\nreachable robot[1].r[R] > 0;\ninvariant robot[1].r[R] == 0 || robot[0].sent[R] == 1;\n",
+       10, 4},
+      {"a movable link", {xt::kMover},
+       scenario_of("movable_links = [[0, 1]]\n" + kLeaderR + kFollower),
+       "no_error;\ndeadlock_free;\nreachable robot[1].r[R] > 0 && robot[1].motion == straight;\n"
+       "invariant robot[1].motion == stop || robot[1].motion == straight;\n",
+       10, 5},
+      {"changed-only", {xt::kHoarder},
+       scenario_of("delivery = \"changed-only\"\nlinks = [[0, 1]]\n" + kLeaderR + kFollower),
+       "no_error;\ncounts_fit(1);\nreachable robot[1].r[R] > 0;\ninvariant robot[1].r[R] <= 1;\n", 10, 4},
+      {"a follower's message, changed-only", {xt::kBeacon, xt::kHoarder},
+       scenario_of("hearing = \"always\"\ndelivery = \"changed-only\"\nlinks = [[0, 1]]\n" + kFollower + kFollower),
+       "no_error;\ncounts_fit(1);\nreachable robot[1].r[R] > 0;\ninvariant robot[1].r[R] <= 1;\n", 10, 6},
+      {"segregation: two leaders", {seg, seg}, scenario_file("two_leaders.toml"), seg_props(3, 4), 25, 4},
+      {"segregation: a crowd", {seg}, scenario_file("crowd.toml"),
+       "no_error;\ncounts_fit(2);\nreachable robot[2].led == red;\ninvariant robot[2].led != green;\n", 25, 5},
+      // leader 0 -> follower 1 -> follower 2 (a movable link), and a green
+      // leader 3 that follower 2 hears too
+      {"segregation: a chain", {seg, seg},
+       scenario_of("links = [[0, 1], [3, 2]]\nmovable_links = [[1, 2]]\n" + kLeaderR + kFollower + kFollower +
+                   kLeaderG),
+       seg_props(1, 1), 25, 4},
+      {"segregation: a chain, changed-only", {seg, seg},
+       scenario_of("delivery = \"changed-only\"\nhearing = \"always\"\nlinks = [[0, 1], [1, 2]]\n" + kLeaderR +
+                   kFollower + kFollower),
+       seg_props(2, 1), 25, 4},
+  };
+}
+
+struct BuiltSwarm {
+  std::vector<std::unique_ptr<xpmc::workload::Runnable>> colonies;
+  std::vector<const CompiledModel*> models;
+};
+
+BuiltSwarm build_swarm(const SwarmCase& c) {
+  BuiltSwarm b;
+  for (const auto& text : c.followers) {
+    b.colonies.push_back(xpmc::workload::load_text("follower.lulu", text));
+    b.models.push_back(b.colonies.back()->compiled.get());
+  }
+  return b;
+}
+
+}  // namespace loops
+
+TEST(SmtLoop, RobotTicksAgreeWithTheLoop) {
+  XPMC_REQUIRE_CORPUS();
+  for (const auto& c : robot::cases()) {
+    auto r = xpmc::workload::load_file(c.model);
+    xpmc::kilobot::Scenario scenario;
+    if (!c.scenario.empty()) {
+      std::string error;
+      auto file = xpmc::model::read_source_file(c.scenario, error);
+      ASSERT_TRUE(file) << error;
+      scenario = loops::scenario_of(std::string(file->text()));
+    }
+    xpmc::model::Diagnostics d;
+    xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{r->compiled.get(), nullptr},
+                                  xpmc::kilobot::builtin_profile(), Mode::lulu, scenario, d);
+    ASSERT_FALSE(d.has_errors());
+    loops::expect_same_ticks(loop, Mode::lulu, 40, c.model + " " + c.scenario);
+  }
+}
+
+TEST(SmtLoop, SwarmTicksAgreeWithTheSwarmLoop) {
+  for (const auto& c : loops::swarm_cases()) {
+    SCOPED_TRACE(c.what);
+    auto b = loops::build_swarm(c);
+    xpmc::model::Diagnostics d;
+    xpmc::kilobot::SwarmLoop swarm(b.models, xpmc::kilobot::builtin_profile(), Mode::lulu, c.scenario, d);
+    ASSERT_FALSE(d.has_errors()) << d.all().front().message;
+    ASSERT_FALSE(xpmc::smt::swarm_unsupported(swarm, Theory::bitvector));
+    loops::expect_same_ticks(swarm, Mode::lulu, c.tick_states, c.what);
+  }
+}
+
+TEST(SmtSwarm, AgreesWithTheExplorer) {
+  for (const auto& c : loops::swarm_cases()) {
+    SCOPED_TRACE(c.what);
+    auto b = loops::build_swarm(c);
+    xpmc::model::Diagnostics d;
+    ex::SwarmSystem system(b.models, xpmc::kilobot::builtin_profile(), Mode::lulu, c.scenario, d);
+    ASSERT_FALSE(d.has_errors());
+    const auto props = xt::parse_props(c.properties);
+    ex::ExploreOptions eo;
+    eo.max_states = 200000;
+    auto explicit_checked = xt::check(system, props, eo);
+    xpmc::kilobot::SwarmLoop swarm(b.models, xpmc::kilobot::builtin_profile(), Mode::lulu, c.scenario, d);
+    for (Theory theory : {Theory::integer, Theory::bitvector}) {
+      xpmc::smt::Options o;
+      o.depth = c.depth;
+      o.theory = theory;
+      auto report = xpmc::smt::check_swarm(swarm, Mode::lulu, props.properties, o, d);
+      ASSERT_TRUE(report) << xpmc::model::render(d, *props.file);
+      Verdicts v;
+      v.explicit_results = explicit_checked.verdicts;
+      v.smt = std::move(*report);
+      expect_agree(v, fmt::format("{} ({})", c.what, xpmc::smt::to_string(theory)), o.depth);
+      std::size_t decided = 0;
+      for (const auto& res : v.smt.results) {
+        decided += res.verdict != ex::Verdict::inconclusive ? 1 : 0;
+        if (res.evidence) {  // replayed tick by tick through the swarm
+          EXPECT_EQ(res.evidence->swarm_ticks.size() + 1, res.evidence->robot_states.size());
+        }
+      }
+      EXPECT_GT(decided, 0u) << c.what;
+    }
+  }
+}
+
+TEST(SmtSwarm, FindsTheOverflowOfTwoLeadersHeardEveryTick) {
+  // kHoarder keeps every R: hearing two leaders in every tick, in_global_env
+  // holds 2t after t ticks, and 256 first after tick 128.
+  auto hoarder = xpmc::workload::load_text("hoarder.lulu", xt::kHoarder);
+  const auto scenario = loops::scenario_of("hearing = \"always\"\nlinks = [[0, 2], [1, 2]]\n" + loops::kLeaderR +
+                                           loops::kLeaderR + loops::kFollower);
+  const std::vector<const CompiledModel*> models{hoarder->compiled.get()};
+  xpmc::model::Diagnostics d;
+  ex::SwarmSystem system(models, xpmc::kilobot::builtin_profile(), Mode::lulu, scenario, d);
+  const auto props = xt::parse_props("counts_fit(255);\n");
+  ex::ExploreOptions eo;
+  eo.count_bound = 300;
+  auto explicit_checked = xt::check(system, props, eo);
+  ASSERT_EQ(explicit_checked.verdicts[0].verdict, ex::Verdict::violated);
+  const auto explicit_length = explicit_checked.verdicts[0].evidence.front().states.size() - 1;
+  EXPECT_EQ(explicit_length, 128u);
+  xpmc::kilobot::SwarmLoop swarm(models, xpmc::kilobot::builtin_profile(), Mode::lulu, scenario, d);
+  for (Theory theory : {Theory::integer, Theory::bitvector}) {
+    xpmc::smt::Options o;
+    o.depth = 130;
+    o.theory = theory;
+    auto report = xpmc::smt::check_swarm(swarm, Mode::lulu, props.properties, o, d);
+    ASSERT_TRUE(report);
+    EXPECT_EQ(report->results[0].verdict, ex::Verdict::violated) << report->results[0].message;
+    ASSERT_TRUE(report->results[0].evidence);
+    EXPECT_EQ(report->results[0].evidence->length(), explicit_length);
+    ASSERT_EQ(report->findings.size(), 1u);
+    EXPECT_EQ(report->findings[0].trace.length(), explicit_length);
+    EXPECT_NE(report->findings[0].message.find("robot 2: the count of R in in_global_env reaches 256"),
+              std::string::npos)
+        << report->findings[0].message;
+  }
+}
+
+TEST(SmtSwarm, RefusesWhatItDoesNotEncode) {
+  auto r = xpmc::workload::load_text("receiver.lulu", xt::kReceiver);
+  const std::vector<const CompiledModel*> models{r->compiled.get()};
+  auto scenario = loops::scenario_of("slow = true\nlinks = [[0, 1]]\n" + loops::kLeaderR + loops::kFollower);
+  xpmc::model::Diagnostics d;
+  xpmc::kilobot::SwarmLoop swarm(models, xpmc::kilobot::builtin_profile(), Mode::lulu, scenario, d);
+  const auto why = xpmc::smt::swarm_unsupported(swarm, Theory::integer);
+  ASSERT_TRUE(why);
+  EXPECT_NE(why->find("slow"), std::string::npos) << *why;
+  EXPECT_NE(why->find("robot 1"), std::string::npos) << *why;
+  const auto props = xt::parse_props("no_error;\n");
+  EXPECT_THROW(xpmc::smt::check_swarm(swarm, Mode::lulu, props.properties, {}, d), std::invalid_argument);
+  // quiet is the explorer's; a leader's quiet is a constant
+  auto plain = loops::scenario_of("links = [[0, 1]]\n" + loops::kLeaderR + loops::kFollower);
+  xpmc::kilobot::SwarmLoop free_swarm(models, xpmc::kilobot::builtin_profile(), Mode::lulu, plain, d);
+  const auto quiet = xt::parse_props("invariant robot[1].quiet || !robot[1].quiet;\ninvariant quiet || !quiet;\n"
+                                     "invariant robot[0].quiet;\n");
+  auto report = xpmc::smt::check_swarm(free_swarm, Mode::lulu, quiet.properties, {}, d);
+  ASSERT_TRUE(report);
+  EXPECT_EQ(report->results[0].verdict, ex::Verdict::inconclusive);
+  EXPECT_NE(report->results[0].message.find("quiet"), std::string::npos);
+  EXPECT_EQ(report->results[1].verdict, ex::Verdict::inconclusive);
+  EXPECT_NE(report->results[2].verdict, ex::Verdict::violated) << report->results[2].message;
+  EXPECT_EQ(report->results[2].message.find("quiet"), std::string::npos) << report->results[2].message;
 }

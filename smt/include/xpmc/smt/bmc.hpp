@@ -20,6 +20,7 @@
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/property.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
+#include "xpmc/kilobot_abstraction/swarm.hpp"
 #include "xpmc/model/compiled.hpp"
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/step.hpp"
@@ -61,15 +62,16 @@ struct TraceStep {
 };
 
 /// A path from the initial state: of a colony (its configurations and
-/// steps) or of a robot in its loop (the loop's state words, and each
-/// tick's inputs and step as the replay found them). When the last state is
+/// steps), of a robot in its loop or of a swarm of robots (the loop's state
+/// words, and each tick's inputs and step as the replay found them). When the last state is
 /// terminal (halted, error, or a count wrapped), `terminal` says so: it
 /// repeats forever.
 struct Trace {
   std::vector<model::Configuration> configurations;  // a colony: [0] the initial one
   std::vector<TraceStep> steps;                      // steps[i] leads from configurations[i] to [i+1]
-  std::vector<std::vector<std::uint32_t>> robot_states;  // a robot: kilobot::RobotLoop's words, [0] initial
-  std::vector<kilobot::TickRecord> ticks;                // ticks[i] leads from robot_states[i] to [i+1]
+  std::vector<std::vector<std::uint32_t>> robot_states;  // a robot or a swarm: its loop's words, [0] initial
+  std::vector<kilobot::TickRecord> ticks;                // a robot: ticks[i] leads from robot_states[i] to [i+1]
+  std::vector<kilobot::SwarmRecord> swarm_ticks;         // a swarm: the same, for the whole swarm
   bool terminal = false;
   std::size_t length() const noexcept { return robot_states.empty() ? steps.size() : robot_states.size() - 1; }
 };
@@ -133,6 +135,41 @@ std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop);
 std::optional<Report> check_robot(kilobot::RobotLoop& loop, model::Mode mode,
                                   const std::vector<explorer::Property>& properties, const Options& options,
                                   model::Diagnostics& diagnostics);
+
+/// Why the SMT engine cannot encode this swarm of robots (a follower's loop
+/// it cannot encode, an FSM, a link's memory too wide for 8-bit vectors),
+/// if it cannot.
+std::optional<std::string> swarm_unsupported(const kilobot::SwarmLoop& swarm, Theory theory);
+
+/// Checks `properties` on a swarm of robots in their loops, one step per
+/// tick of the whole swarm (kilobot::SwarmLoop), with the swarm's atoms
+/// (`robot[i].led`, ...). `swarm` must be one swarm_unsupported() accepts
+/// (else std::invalid_argument); the replay of every trace runs through it.
+std::optional<Report> check_swarm(kilobot::SwarmLoop& swarm, model::Mode mode,
+                                  const std::vector<explorer::Property>& properties, const Options& options,
+                                  model::Diagnostics& diagnostics);
+
+/// The encoded tick of a robot's loop or of a swarm, for cross-checks
+/// against kilobot::RobotLoop::expand and SwarmLoop::expand.
+class LoopUnrolling {
+ public:
+  LoopUnrolling(kilobot::RobotLoop& loop, model::Mode mode, Theory theory);
+  LoopUnrolling(kilobot::SwarmLoop& swarm, model::Mode mode, Theory theory);
+  ~LoopUnrolling();
+  LoopUnrolling(const LoopUnrolling&) = delete;
+  LoopUnrolling& operator=(const LoopUnrolling&) = delete;
+
+  /// The successors of the state `from` (the loop's words) by the encoded
+  /// tick, as words: empty when `from` is terminal; nothing past `limit`.
+  std::optional<std::vector<std::vector<std::uint32_t>>> successors(const std::vector<std::uint32_t>& from,
+                                                                    std::size_t limit);
+  /// Whether the encoding calls `from` terminal (no tick: stopped, error).
+  bool terminal(const std::vector<std::uint32_t>& from);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Direct access to the encoding, for cross-checks against the explorer.
 class Unrolling {
