@@ -1,7 +1,6 @@
 // BMC depth over time: the SMT engine checks `no_error` on the segregation
 // colony in its Kilobot loop (one robot, free inputs) and on a 3-robot swarm
-// (a red leader and two followers in a chain: 0 -> 1 -> 2, follower 2 also
-// hearing the leader), with integer counts and with 8-bit vectors, each
+// (a red leader and two followers in a chain: 0 -> 1 -> 2), with integer counts and with 8-bit vectors, each
 // for a solver-time budget (default 60 s), and prints the time at which
 // each depth was finished and the depth reached. The explorer's figures
 // for the same systems are printed beside them.
@@ -57,7 +56,7 @@ void print_report(const char* what, xpmc::smt::Theory theory, const xpmc::smt::R
   }
 }
 
-// A red leader (robot 0) and two followers: 1 hears 0, 2 hears 1 and 0.
+// A red leader (robot 0) and two followers: 1 hears 0, 2 hears 1.
 xpmc::kilobot::Scenario chain() {
   xpmc::kilobot::Scenario s;
   s.name = "a red leader and two followers in a chain";
@@ -66,7 +65,7 @@ xpmc::kilobot::Scenario chain() {
   leader.sends = {"R"};
   leader.led = xpmc::kilobot::Colour::red;
   s.robots = {leader, {}, {}};
-  for (const auto& [from, to] : {std::pair{0u, 1u}, {1u, 2u}, {0u, 2u}}) {
+  for (const auto& [from, to] : {std::pair{0u, 1u}, {1u, 2u}}) {
     xpmc::kilobot::Link l;
     l.from = from;
     l.to = to;

@@ -600,6 +600,21 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     so.query_time_limit = options.query_time_limit;
     g_interrupted.store(false);
     so.interrupt = &g_interrupted;
+    const bool smt_progress = !options.no_progress && (options.progress_given || isatty(STDERR_FILENO));
+    if (smt_progress) {
+      so.progress = [&err](const smt::Progress& p) {
+        err << fmt::format("\r  smt: {} {} done, {} of {} propert{} open, {:.1f} s   ", p.induction ? "induction k" : "depth",
+                           p.depth, p.open, p.properties, p.properties == 1 ? "y" : "ies", p.seconds)
+            << std::flush;
+      };
+    }
+    struct EndLine {  // the progress line ends before anything else is written
+      bool on;
+      std::ostream& err;
+      ~EndLine() {
+        if (on) err << "\n";
+      }
+    } end_line{smt_progress, err};
     auto previous = std::signal(SIGINT, on_interrupt);
     try {
       // a loop of its own for a robot or a swarm: the SMT engine replays its traces through it

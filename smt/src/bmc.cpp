@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -96,6 +97,17 @@ struct Pending {
   bool stopped = false;  // a time limit or unknown: no more checks
   double spent = 0;
   std::uint32_t checked_to = 0;  // depths 0..checked_to - 1 checked without deciding
+  // An unbounded response: per depth k, "some trigger at i <= k, and the
+  // response missing at i..k" on the path.
+  std::vector<z3::expr> avoiding;
+  // Its completeness probe, once the diameter D is known: a trigger at a
+  // position start <= D (start_at[i]: start == i), then distinct states
+  // without the response up to the path's end. When there is none at depth
+  // j, every lasso lies within j steps.
+  std::vector<z3::expr> start_at;
+  std::optional<z3::expr> segment;  // the probe's literal
+  std::size_t segment_states = 0;   // path states constrained so far
+  std::optional<std::size_t> segment_bound;
 };
 
 class Engine {
@@ -165,6 +177,20 @@ class Engine {
  private:
   bool interrupted() const { return options_.interrupt && options_.interrupt->load(); }
 
+  void report_progress(std::uint32_t depth, bool induction) const {
+    if (!options_.progress) return;
+    Progress p;
+    p.depth = depth;
+    p.induction = induction;
+    for (const auto& q : pending_) {
+      if (!q.property) continue;
+      ++p.properties;
+      if (!q.decided && !q.stopped) ++p.open;
+    }
+    p.seconds = seconds_since(started_);
+    options_.progress(p);
+  }
+
   // The condition on a state that the query wants everywhere (or somewhere).
   z3::expr good(const Pending& q, const Sym& s) const {
     switch (q.query.builtin) {
@@ -206,7 +232,23 @@ class Engine {
     const auto t0 = Clock::now();
     z3::expr_vector assumptions(ctx_);
     assumptions.push_back(assumption);
+    // an interrupt stops the call under way too
+    std::atomic<bool> done{false};
+    std::thread watcher;
+    if (options_.interrupt) {
+      watcher = std::thread([&] {
+        while (!done.load()) {
+          if (options_.interrupt->load()) {
+            ctx_.interrupt();
+            return;
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+      });
+    }
     const z3::check_result r = solver.check(assumptions);
+    done.store(true);
+    if (watcher.joinable()) watcher.join();
     ++calls_;
     const double dt = seconds_since(t0);
     q.spent += dt;
@@ -214,7 +256,8 @@ class Engine {
     if (r == z3::unknown) {
       q.stopped = true;
       const std::string reason = solver.reason_unknown();
-      q.result.message = reason == "timeout" || reason == "canceled"
+      q.result.message = interrupted() ? std::string("interrupted")
+                         : reason == "timeout" || reason == "canceled"
                              ? fmt::format("the time limit of {} s per property ran out", options_.query_time_limit)
                              : fmt::format("Z3 could not decide ({})", reason);
     }
@@ -238,6 +281,14 @@ class Engine {
         if (q.query.bound && j > *q.query.bound) return std::nullopt;
         return good(q, s) && sane(q, s);
       case Query::Kind::response: {
+        if (!q.query.bound) {
+          // a lasso: the response avoided since a trigger, back at a configuration
+          // passed since then (a terminal one repeats itself)
+          if (j == 0) return std::nullopt;
+          z3::expr back = ctx_.bool_val(false);
+          for (std::size_t l = 0; l < j; ++l) back = back || (q.avoiding[l] && sys_.equal(path_.state(l), s));
+          return q.avoiding[j] && back;
+        }
         const std::uint64_t b = *q.query.bound;
         if (j < b) return std::nullopt;
         const std::size_t i = j - b;
@@ -271,6 +322,7 @@ class Engine {
         return diameter_;
       case Query::Kind::response:
         if (!diameter_) return std::nullopt;
+        if (!q.query.bound) return q.segment_bound;
         return *diameter_ + *q.query.bound;
     }
     return std::nullopt;
@@ -315,6 +367,23 @@ class Engine {
         q.result.evidence_what = "a shortest path to a configuration where it holds";
         break;
       case Query::Kind::response:
+        if (!q.query.bound) {
+          const Trace& t = *q.result.evidence;
+          if (t.terminal) {
+            decide(q, Verdict::violated,
+                   fmt::format("a path meets the trigger and then ends in a terminal configuration without the "
+                               "response, {} from the initial one",
+                               steps_text(n)));
+          } else {
+            decide(q, Verdict::violated,
+                   fmt::format("a path meets the trigger and then avoids the response for ever: after {} it is back "
+                               "at a configuration it passed since the trigger",
+                               steps_text(n)));
+          }
+          q.result.evidence_what = "a path on which the response never comes (a lasso: its last configuration "
+                                   "repeats an earlier one, or is terminal)";
+          break;
+        }
         decide(q, Verdict::violated,
                fmt::format("a path meets the trigger {} from the initial configuration and then not the response "
                            "within {}",
@@ -345,6 +414,15 @@ class Engine {
 
   // Checks `q` at depth j of the path.
   void check_at(Pending& q, std::size_t j) {
+    if (q.query.kind == Query::Kind::response && !q.query.bound) {
+      while (q.avoiding.size() <= j) {
+        const std::size_t k = q.avoiding.size();
+        const Sym& s = path_.state(k);
+        const z3::expr starts = q.query.from_initial ? ctx_.bool_val(k == 0) : trigger(q, s);
+        const z3::expr before = k == 0 ? ctx_.bool_val(false) : q.avoiding[k - 1];
+        q.avoiding.push_back(!good(q, s) && sane(q, s) && (starts || before));
+      }
+    }
     if (auto t = target(q, j)) {
       const z3::expr lit = literal("q");
       solver_.add(z3::implies(lit, *t));
@@ -357,7 +435,52 @@ class Engine {
     }
     q.checked_to = static_cast<std::uint32_t>(j + 1);
     q.result.depth = static_cast<std::uint32_t>(j);
+    if (q.query.kind == Query::Kind::response && !q.query.bound && diameter_ && !q.segment_bound) {
+      segment_probe(q, j);
+    }
     if (auto last = last_depth(q); last && j >= *last) exhausted(q);
+  }
+
+  // Whether some trigger within the diameter starts a run of j - start
+  // distinct states without the response (see Pending::segment); none: the
+  // lasso search to depth j was complete.
+  void segment_probe(Pending& q, std::size_t j) {
+    const std::size_t d = *diameter_;
+    if (!q.segment) {
+      q.segment = literal("seg");
+      z3::expr_vector one(ctx_);
+      for (std::size_t i = 0; i <= d; ++i) {
+        q.start_at.push_back(literal("start"));
+        one.push_back(q.start_at.back());
+      }
+      solver_.add(z3::implies(*q.segment, z3::mk_or(one)));
+      for (std::size_t a = 0; a <= d; ++a) {
+        for (std::size_t b = a + 1; b <= d; ++b) solver_.add(!q.start_at[a] || !q.start_at[b]);
+      }
+    }
+    const auto started_by = [&](std::size_t k) {  // start <= k
+      z3::expr e = ctx_.bool_val(false);
+      for (std::size_t i = 0; i <= std::min(k, d); ++i) e = e || q.start_at[i];
+      return e;
+    };
+    for (; q.segment_states <= j; ++q.segment_states) {
+      const std::size_t k = q.segment_states;
+      const Sym& s = path_.state(k);
+      if (k <= d) {
+        solver_.add(z3::implies(q.start_at[k], q.query.from_initial ? ctx_.bool_val(k == 0) : trigger(q, s)));
+      }
+      solver_.add(z3::implies(*q.segment && started_by(k), !good(q, s) && sane(q, s)));
+      for (std::size_t a = 0; a < k; ++a) {
+        solver_.add(z3::implies(*q.segment && started_by(a), !sys_.equal(path_.state(a), s)));
+      }
+    }
+    const z3::expr lit = literal("segj");
+    solver_.add(z3::implies(lit, *q.segment && started_by(j)));
+    Pending probe;
+    const auto r = check(probe, solver_, lit);
+    q.spent += probe.spent;
+    q.result.seconds += probe.spent;
+    if (r == z3::unsat) q.segment_bound = j;
   }
 
   void bmc() {
@@ -384,6 +507,7 @@ class Engine {
         }
       }
       depth_seconds_.push_back(seconds_since(started_));
+      report_progress(static_cast<std::uint32_t>(j), false);
       if (all_decided() || j >= options_.depth || interrupted()) break;
     }
   }
@@ -411,8 +535,10 @@ class Engine {
         break;
       case Query::Kind::response:
         decide(q, Verdict::holds,
-               fmt::format("{}every path from each trigger meets the response within {}", within,
-                           steps_text(*q.query.bound)));
+               q.query.bound ? fmt::format("{}every path from each trigger meets the response within {}", within,
+                                           steps_text(*q.query.bound))
+                             : within + "no path from a trigger avoids the response until it returns to a "
+                                        "configuration or ends: every path meets it");
         break;
     }
   }
@@ -435,6 +561,7 @@ class Engine {
         solver.add(z3::implies(lit, !good(q, now) && sane(q, now)));
         solver.add(path.simple());
         const auto r = check(q, solver, lit);
+        report_progress(k, true);
         if (r == z3::unsat) {
           q.result.induction_k = k;
           decide(q, Verdict::holds,

@@ -218,10 +218,6 @@ std::optional<Query> query_of(const explorer::Property& p, std::string* why) {
       q.good = &p.formula;
       return q;
     case K::latency:
-      if (!p.limit) {
-        return refuse("a latency without a limit asks for the exact fewest and most steps, which only the explicit "
-                      "engine computes; give '<= N' or use --engine explicit");
-      }
       if (!is_state_formula(p.formula) || !is_state_formula(p.target)) break;
       q.kind = Query::Kind::response;
       q.trigger = &p.formula;
@@ -235,9 +231,7 @@ std::optional<Query> query_of(const explorer::Property& p, std::string* why) {
         q.good = &f;
         return q;
       }
-      const auto bounded_af = [](const Expr& x) {
-        return x.op == Op::AF && x.bound && is_state_formula(x.args.at(0));
-      };
+      const auto bounded_af = [](const Expr& x) { return x.op == Op::AF && is_state_formula(x.args.at(0)); };
       if ((f.op == Op::AG || f.op == Op::EF) && is_state_formula(f.args.at(0))) {
         q.kind = f.op == Op::AG ? Query::Kind::invariant : Query::Kind::reach;
         q.good = &f.args.at(0);
@@ -270,8 +264,8 @@ std::optional<Query> query_of(const explorer::Property& p, std::string* why) {
       break;
     }
   }
-  return refuse("the SMT engine checks state formulas, AG and EF of them (bounded or not), AF[<=k], "
-                "AG(p -> AF[<=k] q) and latencies with a limit; this formula needs --engine explicit");
+  return refuse("the SMT engine checks state formulas, AG and EF of them, AF, AG AF and AG(p -> AF q) (each "
+                "bounded or not) and latencies; this formula needs --engine explicit");
 }
 
 }  // namespace xpmc::smt::detail

@@ -31,7 +31,8 @@ struct Query {
     reach,      // `good` in some reachable state (within `bound` steps when set)
     initial,    // `good` in the initial state
     response,   // from every reachable `trigger` state (only the initial one when `from_initial`),
-                // every path meets `good` within `bound` steps
+                // every path meets `good` within `bound` steps; without a bound, sooner or
+                // later (a path that avoids it forever returns to a configuration, or ends)
   };
   Kind kind = Kind::invariant;
   const explorer::Expr* good = nullptr;     // nullptr: the property's built-in condition (below)

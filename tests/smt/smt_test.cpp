@@ -253,12 +253,16 @@ std::string colony_properties(const xt::GModel& g, const CompiledModel& m) {
       "invariant {2}[{4}] <= 2 || error;\n"
       "AG ({1}[{4}] > 0 -> AF[<=2] {1}[{5}] > 0);\n"
       "latency {0}[{4}] > 0 ~> {1}[{6}] > 0 || terminal <= 3;\n"
-      "EF[<=3] {2}[{5}] > 1;\n",
+      "EF[<=3] {2}[{5}] > 1;\n"
+      "latency {0}[{4}] > 0 ~> {1}[{5}] > 0;\n"
+      "AG AF {2}[{4}] == 0;\n"
+      "AF {1}[{6}] > 0 || halted;\n",
       a0, a1, env, c.n, o("a"), o("b"), o("c"));
 }
 
 TEST_P(SmtGenerated, VerdictsAgreeWithTheExplorer) {
   std::size_t decided = 0, violated = 0, total = 0;
+  std::size_t lasso_holds = 0, lasso_violated = 0;  // the unbounded responses: latency, AG AF, AF
   for (const auto& [i, g] : shard_models(GetParam())) {
     const std::string text = xt::text_of(g);
     auto b = build("generated.lulu", text);
@@ -274,10 +278,21 @@ TEST_P(SmtGenerated, VerdictsAgreeWithTheExplorer) {
         ++total;
         decided += r.verdict != ex::Verdict::inconclusive;
         violated += r.verdict == ex::Verdict::violated;
+        const bool unbounded = (r.property->kind == ex::PropertyKind::latency && !r.property->limit) ||
+                               r.property->text.starts_with("AG AF ") || r.property->text.starts_with("AF ");
+        if (unbounded) {
+          lasso_holds += r.verdict == ex::Verdict::holds;
+          lasso_violated += r.verdict == ex::Verdict::violated;
+        }
       }
       if (HasFailure()) return;
     }
   }
+  // unbounded responses are decided both ways: by a lasso, and by the
+  // diameter and the distinct-segment bound
+  EXPECT_GT(lasso_holds, 0u);
+  EXPECT_GT(lasso_violated, 0u);
+  std::cout << "unbounded responses: " << lasso_holds << " hold, " << lasso_violated << " violated\n";
   // the generated properties must go both ways, and mostly be decided
   EXPECT_GT(violated, total / 10);
   EXPECT_GT(decided, total * 3 / 4);
@@ -454,7 +469,7 @@ TEST(SmtBmc, ReportsUnresolvedAtomsAndUnsupportedFormulas) {
     EXPECT_FALSE(xpmc::smt::check(*r->compiled, Mode::lulu, props.properties, {}, d));
     EXPECT_TRUE(d.has_errors());
   }
-  const auto props = xt::parse_props("AG EF env[x] > 0;\nlatency env[x] > 0 ~> error;\n");
+  const auto props = xt::parse_props("AG EF env[x] > 0;\nEG env[x] > 0;\n");
   xpmc::model::Diagnostics d;
   auto report = xpmc::smt::check(*r->compiled, Mode::lulu, props.properties, {}, d);
   ASSERT_TRUE(report);

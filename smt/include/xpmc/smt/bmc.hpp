@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -42,12 +43,24 @@ class InternalError : public std::logic_error {
   using std::logic_error::logic_error;
 };
 
+/// Where BMC is, for a progress line.
+struct Progress {
+  std::uint32_t depth = 0;      // the depth just finished (BMC), or the k just tried (induction)
+  bool induction = false;
+  std::size_t open = 0;         // properties not decided yet
+  std::size_t properties = 0;
+  double seconds = 0;           // since the start
+};
+
 struct Options {
   Theory theory = Theory::integer;
   std::uint32_t depth = 20;        // BMC bound: paths of up to this many steps
   bool induction = false;          // try k-induction, k = 1..depth+1, on what BMC leaves undecided
   double query_time_limit = 0;     // seconds per property (all its solver calls together); 0: none
+  /// Set (from a signal handler, say) to stop: a solver call under way is
+  /// interrupted, and what is undecided becomes inconclusive.
   const std::atomic<bool>* interrupt = nullptr;
+  std::function<void(const Progress&)> progress;  // after each depth and each induction step
   /// For tests: drop the environment check of execution, so that steps that
   /// err are taken as if they had finished. The traces Z3 then finds must
   /// fail to replay (an InternalError).
