@@ -1,9 +1,10 @@
 // BMC depth over time: the SMT engine checks `no_error` on the segregation
-// colony in its Kilobot loop (one robot, free inputs) and on a 3-robot swarm
-// (a red leader and two followers in a chain: 0 -> 1 -> 2), with integer counts and with 8-bit vectors, each
-// for a solver-time budget (default 60 s), and prints the time at which
-// each depth was finished and the depth reached. The explorer's figures
-// for the same systems are printed beside them.
+// colony in its Kilobot loop (one robot, free inputs) and on a 3-robot
+// swarm (a red leader and two followers in a chain: 0 -> 1 -> 2), with
+// integer counts and with 8-bit vectors, each for a solver-time budget
+// (default 60 s), and prints the time at which each depth was finished and
+// the depth reached. The explorer's figures for the same systems are
+// printed beside them.
 //
 //   xpmc_smt_bench [SECONDS] [int|bv|both] [robot|swarm|both]
 #include <chrono>

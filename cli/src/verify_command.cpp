@@ -195,6 +195,8 @@ Trace from_smt(const smt::Trace& t) {
   return out;
 }
 
+smt::Theory theory_of(const VerifyOptions& o) { return o.theory == "bv" ? smt::Theory::bitvector : smt::Theory::integer; }
+
 std::string smt_settings(const VerifyOptions& o) {
   return fmt::format("bounded model checking to depth {} with {} counts{}{}", o.depth,
                      o.theory == "bv" ? "8-bit (uint8_t)" : "integer", o.induction ? ", k-induction" : "",
@@ -510,11 +512,10 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       if (fsm) {
         why = "the SMT engine encodes a colony in the robot's loop, not an FSM";
       } else if (run.swarm_system) {
-        if (auto no = smt::swarm_unsupported(run.swarm_system->swarm(),
-                                             options.theory == "bv" ? smt::Theory::bitvector : smt::Theory::integer)) {
+        if (auto no = smt::swarm_unsupported(run.swarm_system->swarm(), theory_of(options))) {
           why = *no;
         }
-      } else if (auto no = smt::robot_unsupported(run.robot_system->loop())) {
+      } else if (auto no = smt::robot_unsupported(run.robot_system->loop(), theory_of(options))) {
         why = *no;
       }
       if (why.empty()) continue;
@@ -527,7 +528,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       return kExitBadInput;
     }
   }
-  const smt::Theory theory = options.theory == "bv" ? smt::Theory::bitvector : smt::Theory::integer;
+  const smt::Theory theory = theory_of(options);
   bool internal = false;  // an engine's internal error, or the engines disagree
 
   std::size_t violated = 0, inconclusive = 0, holds = 0;

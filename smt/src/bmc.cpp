@@ -137,11 +137,6 @@ class Engine {
       q.query = *query;
       for (const explorer::Expr* e : {q.query.good, q.query.trigger}) {
         if (!e) continue;
-        if (auto not_here = detail::unsupported_name(sys_, *e)) {
-          q.decided = true;
-          q.result.message = *not_here;
-          break;
-        }
         if (!detail::state_formula(sys_, *e, scratch, &d)) bad = true;
       }
       pending_.push_back(std::move(q));
@@ -636,12 +631,14 @@ std::optional<Report> check(const model::CompiledModel& model, model::Mode mode,
   }
 }
 
-std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop) { return detail::robot_unsupported(loop); }
+std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop, Theory theory) {
+  return detail::robot_unsupported(loop, theory);
+}
 
 std::optional<Report> check_robot(kilobot::RobotLoop& loop, model::Mode mode,
                                   const std::vector<explorer::Property>& properties, const Options& options,
                                   model::Diagnostics& diagnostics) {
-  if (auto why = detail::robot_unsupported(loop)) throw std::invalid_argument(*why);
+  if (auto why = detail::robot_unsupported(loop, options.theory)) throw std::invalid_argument(*why);
   try {
     z3::context ctx;
     const Encoding enc(ctx, loop.model(), mode, options.theory, options.break_error_check_for_tests,
@@ -712,7 +709,7 @@ struct LoopUnrolling::Impl {
 
 LoopUnrolling::LoopUnrolling(kilobot::RobotLoop& loop, model::Mode mode, Theory theory)
     : impl_(std::make_unique<Impl>()) {
-  if (auto why = detail::robot_unsupported(loop)) throw std::invalid_argument(*why);
+  if (auto why = detail::robot_unsupported(loop, theory)) throw std::invalid_argument(*why);
   impl_->encodings.push_back(
       std::make_unique<Encoding>(impl_->ctx, loop.model(), mode, theory, false, detail::loop_arrivals(loop)));
   impl_->sys = std::make_unique<detail::RobotSymbolic>(*impl_->encodings[0], loop);
@@ -755,6 +752,22 @@ std::optional<std::vector<std::vector<std::uint32_t>>> LoopUnrolling::successors
   } catch (const z3::exception& e) {
     throw InternalError(std::string("Z3: ") + e.msg());
   }
+}
+
+std::optional<bool> LoopUnrolling::quiet(const std::vector<std::uint32_t>& from) {
+  Impl& u = *impl_;
+  explorer::Expr atom;
+  atom.op = explorer::Op::name;
+  atom.text = "quiet";
+  const auto q = u.sys->atom(atom, *u.from, nullptr);
+  if (!q) throw std::logic_error("quiet: no such atom");
+  u.solver.push();
+  u.solver.add(u.sys->is_words(*u.from, from));
+  u.solver.add(*q > u.sys->counts().term_lit(0));
+  const auto r = u.solver.check();
+  u.solver.pop();
+  if (r == z3::unknown) return std::nullopt;
+  return r == z3::sat;
 }
 
 bool LoopUnrolling::terminal(const std::vector<std::uint32_t>& from) {

@@ -187,15 +187,6 @@ std::optional<z3::expr> state_formula(const Symbolic& sys, const Expr& e, const 
   return Translator(sys, s, diagnostics).formula(e);
 }
 
-std::optional<std::string> unsupported_name(const Symbolic& sys, const Expr& e) {
-  if (e.op == Op::name) {
-    if (auto why = sys.unsupported_name(e.text)) return why;
-  }
-  for (const auto& a : e.args) {
-    if (auto why = unsupported_name(sys, a)) return why;
-  }
-  return std::nullopt;
-}
 
 std::optional<Query> query_of(const explorer::Property& p, std::string* why) {
   using K = explorer::PropertyKind;

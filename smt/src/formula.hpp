@@ -19,9 +19,6 @@ namespace xpmc::smt::detail {
 std::optional<z3::expr> state_formula(const Symbolic& sys, const explorer::Expr& e, const Sym& s,
                                       model::Diagnostics* diagnostics);
 
-/// A name in `e` that `sys` cannot check, with why, if any.
-std::optional<std::string> unsupported_name(const Symbolic& sys, const explorer::Expr& e);
-
 bool is_state_formula(const explorer::Expr& e);
 
 /// What a property asks of the paths from the initial configuration.

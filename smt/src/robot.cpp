@@ -5,6 +5,7 @@
 // the outputs; the scenario restricts the inputs and keeps its memory.
 #include <algorithm>
 #include <bit>
+#include <unordered_set>
 
 #include <fmt/format.h>
 
@@ -33,11 +34,18 @@ Arrivals loop_arrivals(const RobotLoop& loop) {
   return a;
 }
 
-std::optional<std::string> robot_unsupported(const RobotLoop& loop) {
+std::optional<std::string> robot_unsupported(const RobotLoop& loop, Theory theory) {
   if (loop.is_fsm()) return "the SMT engine encodes a colony in the robot's loop, not an FSM";
-  if (loop.scenario().slow) {
-    return "a slow environment (messages only while the robot is quiet) asks whether every choice of the colony "
-           "changes nothing, which the SMT encoding does not express";
+  if (theory == Theory::bitvector && loop.scenario().slow) {
+    for (const auto& a : loop.answerables()) {
+      for (ObjectId o : a.responses) {
+        if (o >= 255) {
+          return fmt::format("a slow environment remembers the last answer, and the id of '{}' does not fit 8 bits: "
+                             "use --theory int",
+                             loop.object_names()[o]);
+        }
+      }
+    }
   }
   if (loop.scenario().rate && loop.scenario().rate->per > 8) {
     return "a rate limit over more than 8 ticks does not fit the SMT encoding's window";
@@ -71,6 +79,9 @@ Sym RobotSymbolic::fresh(const std::string& prefix) const {
   for (std::size_t i = 0; i < loop_.sendable().size(); ++i) flag(loop_.sent_word(i), fmt::format("tx{}", i));
   if (loop_.sequence_word() != RobotLoop::kNoWord) var(loop_.sequence_word(), "seq");
   if (loop_.window_word() != RobotLoop::kNoWord) var(loop_.window_word(), "window");
+  for (std::size_t j = 0; j < loop_.answerables().size() && loop_.scenario().slow; ++j) {
+    var(loop_.last_answer_word(j), fmt::format("last{}", j));
+  }
   return s;
 }
 
@@ -106,7 +117,7 @@ z3::expr RobotSymbolic::well_formed(const Sym& s) const {
   return out;
 }
 
-z3::expr RobotSymbolic::may_hear(const Sym& s) const {
+z3::expr RobotSymbolic::window_allows(const Sym& s) const {
   if (loop_.window_word() == RobotLoop::kNoWord) return ctx().bool_val(true);
   const auto rate = *loop_.scenario().rate;
   const std::uint32_t keep = rate.per > 1 ? (1u << (rate.per - 1)) - 1 : 0;
@@ -121,7 +132,7 @@ z3::expr RobotSymbolic::may_hear(const Sym& s) const {
 }
 
 Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints,
-                         const z3::expr& real, const Incoming* incoming) const {
+                         const z3::expr& real, const Incoming* incoming, bool quiet_check) const {
   const auto& m = enc_.model();
   const Counts& c = counts();
   z3::context& cx = ctx();
@@ -136,6 +147,13 @@ Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& pref
   const z3::expr in_sequence = has_sequence ? c.gt(c.lit(sequence.size()), pos) : cx.bool_val(false);
   const auto at = [&](std::size_t k) { return in_sequence && pos == c.lit(k); };
   const bool silent = has_sequence && loop_.scenario().after == kilobot::AfterSequence::silent;
+  // A slow environment: messages and new answers only while the robot is
+  // quiet (a sequence tick brings its own); otherwise a request answered
+  // before gets its last answer again. The quiet check itself repeats them.
+  const bool slow = loop_.scenario().slow;
+  z3::expr calm = cx.bool_val(true);
+  if (slow && !quiet_check) calm = incoming && incoming->calm ? *incoming->calm : quiet(from);
+  const z3::expr repeat_answers = !slow ? cx.bool_val(false) : quiet_check ? cx.bool_val(true) : !in_sequence && !calm;
 
   // 1. messages: free, a set over receivable() within the scenario, one
   //    arrival each; or what the swarm's links bring
@@ -169,7 +187,7 @@ Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& pref
       return e;
     };
     for (const auto& r : rx) any_rx = any_rx || r;
-    const z3::expr may_arrive = cx.bool_val(!silent) && may_hear(from);
+    const z3::expr may_arrive = cx.bool_val(!silent) && window_allows(from) && calm;
     z3::expr sequenced = cx.bool_val(false);
     for (std::size_t k = 0; k < sequence.size(); ++k) sequenced = sequenced || (at(k) && mask_is(sequence[k].mask));
     z3::expr free_set = cx.bool_val(false);
@@ -192,15 +210,26 @@ Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& pref
     const auto it = std::find(rs.begin(), rs.end(), o);
     return it == rs.end() ? cx.bool_val(false) : answer[j] == c.lit(static_cast<std::uint64_t>(it - rs.begin()));
   };
+  // the answer's object id plus one, as the slow environment remembers it
+  const auto answer_word = [&](std::size_t j) {
+    const auto& rs = answerables[j].responses;
+    z3::expr v = c.lit(0);
+    for (std::size_t k = 0; k < rs.size(); ++k) v = z3::ite(answer[j] == c.lit(k), c.lit(rs[k] + 1ull), v);
+    return v;
+  };
   for (std::size_t j = 0; j < answerables.size(); ++j) {
     const auto& a = answerables[j];
     held.push_back(c.ge(from.colony.agent[a.agent][a.request], c.lit(1)));
     answer.push_back(c.var(fmt::format("{}ans{}", prefix, j)));
     z3::expr allowed = c.le(c.lit(0), answer[j]) && c.gt(c.lit(a.responses.size()), answer[j]);
-    for (std::size_t k = 0; k < sequence.size(); ++k) {
+    for (std::size_t k = 0; k < sequence.size() && !quiet_check; ++k) {
       for (const auto& [index, response] : sequence[k].answers) {
         if (index == j) allowed = z3::ite(at(k), answer_is(j, response), allowed);
       }
+    }
+    if (slow) {
+      const z3::expr last = x(loop_.last_answer_word(j));
+      allowed = allowed && z3::implies(repeat_answers && last != c.lit(0), answer_word(j) == last);
     }
     constraints.push_back(z3::implies(real && held[j], allowed));
   }
@@ -289,12 +318,85 @@ Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& pref
     }
     set(loop_.window_word(), keep != 0 ? z3::ite(any_rx, shifted + c.lit(1), shifted) : shifted);
   }
+  for (std::size_t j = 0; j < answerables.size() && slow; ++j) {
+    set(loop_.last_answer_word(j), z3::ite(held[j], answer_word(j), x(loop_.last_answer_word(j))));
+  }
   return st;
+}
+
+namespace {
+// The uninterpreted constants of `e` (every variable it mentions).
+void constants_of(const z3::expr& e, std::unordered_set<unsigned>& seen, std::vector<z3::expr>& out) {
+  std::vector<z3::expr> todo{e};
+  while (!todo.empty()) {
+    z3::expr x = todo.back();
+    todo.pop_back();
+    if (!seen.insert(x.id()).second) continue;
+    if (x.is_app()) {
+      if (x.num_args() == 0 && x.decl().decl_kind() == Z3_OP_UNINTERPRETED) {
+        out.push_back(x);
+        continue;
+      }
+      for (unsigned i = 0; i < x.num_args(); ++i) todo.push_back(x.arg(i));
+    }
+  }
+}
+}  // namespace
+
+z3::expr RobotSymbolic::quiet(const Sym& s) const {
+  z3::context& cx = ctx();
+  const std::string prefix = fmt::format("quiet{}_", quiet_checks_++);
+  const Sym to = fresh(prefix + "to_");
+  z3::expr_vector c(cx);
+  Incoming none{std::vector<z3::expr>(enc_.model().objects().size(), counts().lit(0)), cx.bool_val(false),
+                std::nullopt};
+  tick(s, to, prefix, c, cx.bool_val(true), &none, true);
+  // what the robot has or shows: its configuration, LED, motors, halted flag and message
+  z3::expr same = enc_.equal(s.colony, to.colony);
+  const auto word_same = [&](std::uint32_t w) { same = same && to.extra[extra_index(w)] == s.extra[extra_index(w)]; };
+  word_same(loop_.led_word());
+  word_same(loop_.motion_word());
+  word_same(loop_.halted_word());
+  for (std::size_t i = 0; i < loop_.sendable().size(); ++i) word_same(loop_.sent_word(i));
+  // The tick's states (in between, and after) are defined by equalities
+  // `v == t`: substituted away, so that only the choices and the answers
+  // are quantified (much cheaper for Z3, with bit-vectors above all).
+  std::unordered_set<unsigned> state_ids;
+  for (const auto& v : s.vars) state_ids.insert(v.id());
+  for (const auto& e : s.extra) state_ids.insert(e.id());
+  std::unordered_set<unsigned> defined;
+  z3::expr_vector vars(cx), terms(cx), rest(cx);
+  for (unsigned i = 0; i < c.size(); ++i) {
+    const z3::expr k = c[i];
+    if (k.is_app() && k.decl().decl_kind() == Z3_OP_EQ && k.arg(0).is_const() &&
+        k.arg(0).decl().decl_kind() == Z3_OP_UNINTERPRETED && !state_ids.count(k.arg(0).id()) &&
+        defined.insert(k.arg(0).id()).second) {
+      vars.push_back(k.arg(0));
+      terms.push_back(k.arg(1));
+      continue;
+    }
+    rest.push_back(k);
+  }
+  z3::expr body = z3::implies(z3::mk_and(rest), same);
+  for (int round = 0; round < 16; ++round) {  // definitions refer to one another: until none is left
+    const z3::expr next = body.substitute(vars, terms);
+    if (z3::eq(next, body)) break;
+    body = next;
+  }
+  // every variable left of the tick is bound; the state's stay free
+  std::vector<z3::expr> found;
+  std::unordered_set<unsigned> seen = state_ids;
+  constants_of(body, seen, found);
+  z3::expr_vector bound(cx);
+  for (const auto& v : found) bound.push_back(v);
+  const z3::expr all = bound.empty() ? body : z3::forall(bound, body);
+  return !s.colony.error && (s.stopped || all);
 }
 
 std::optional<z3::expr> RobotSymbolic::atom(const explorer::Expr& e, const Sym& s, model::Diagnostics* d) const {
   using explorer::Op;
   const Counts& c = counts();
+  if (e.op == Op::name && e.text == "quiet") return z3::ite(quiet(s), c.term_lit(1), c.term_lit(0));
   if (e.op == Op::name && (e.text == "led" || e.text == "motion")) {
     return c.term(s.extra[extra_index(e.text == "led" ? loop_.led_word() : loop_.motion_word())]);
   }
@@ -335,13 +437,6 @@ std::optional<std::int64_t> RobotSymbolic::symbol(const explorer::Expr& term, st
   return std::nullopt;
 }
 
-std::optional<std::string> RobotSymbolic::unsupported_name(std::string_view name) const {
-  if (name == "quiet") {
-    return "'quiet' asks whether every choice of the colony changes nothing, which the SMT encoding does not "
-           "express; use --engine explicit";
-  }
-  return std::nullopt;
-}
 
 Trace RobotSymbolic::decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
                             std::size_t last) const {

@@ -72,7 +72,7 @@ Arrivals swarm_arrivals(const SwarmLoop& swarm, std::size_t follower) {
 
 std::optional<std::string> swarm_unsupported(const SwarmLoop& swarm, Theory theory) {
   for (std::size_t k = 0; k < swarm.follower_count(); ++k) {
-    if (auto why = robot_unsupported(swarm.loop(k))) {
+    if (auto why = detail::robot_unsupported(swarm.loop(k), theory)) {
       return fmt::format("{} (robot {})", *why, swarm.robot_of(k));
     }
   }
@@ -240,10 +240,13 @@ Step SwarmSymbolic::step(const Sym& from, const Sym& to, const std::string& pref
   const std::uint32_t base = links_base(swarm_);
   const bool always = swarm_.scenario().hearing == kilobot::Hearing::always;
 
+  // per follower what arrives; in a slow environment, whether it is quiet (once)
   std::vector<RobotSymbolic::Incoming> incoming;
   for (std::size_t k = 0; k < parts_.size(); ++k) {
     const auto objects = swarm_.loop(k).model().objects().size();
-    incoming.push_back({std::vector<z3::expr>(objects, c.lit(0)), cx.bool_val(false)});
+    std::optional<z3::expr> calm;
+    if (swarm_.loop(k).scenario().slow) calm = parts_[k].quiet(from.parts[k]);
+    incoming.push_back({std::vector<z3::expr>(objects, c.lit(0)), cx.bool_val(false), calm});
   }
   for (std::size_t l = 0; l < links.size(); ++l) {
     const auto to_follower = swarm_.follower_of(links[l].to);
@@ -265,7 +268,8 @@ Step SwarmSymbolic::step(const Sym& from, const Sym& to, const std::string& pref
       }
       live = live && any;
     }
-    const z3::expr can = live && !from.parts[k].stopped && parts_[k].may_hear(from.parts[k]);
+    z3::expr can = live && !from.parts[k].stopped && parts_[k].window_allows(from.parts[k]);
+    if (incoming[k].calm) can = can && *incoming[k].calm;
     const z3::expr heard = cx.bool_const(fmt::format("{}hear{}", prefix, l).c_str());
     constraints.push_back(always ? heard == can : z3::implies(heard, can));
     z3::expr counted = heard;
@@ -330,6 +334,12 @@ std::optional<SwarmSymbolic::Named> SwarmSymbolic::named(const explorer::Expr& e
 
 std::optional<z3::expr> SwarmSymbolic::atom(const explorer::Expr& e, const Sym& s, model::Diagnostics* d) const {
   using explorer::Op;
+  const Counts& c = counts();
+  if (e.op == Op::name && e.text == "quiet") {  // every follower is quiet
+    z3::expr all = ctx().bool_val(true);
+    for (std::size_t k = 0; k < parts_.size(); ++k) all = all && parts_[k].quiet(s.parts[k]);
+    return z3::ite(all, c.term_lit(1), c.term_lit(0));
+  }
   const auto n = named(e, d);
   if (!n) return std::nullopt;
   explorer::Expr inner = e;
@@ -337,7 +347,6 @@ std::optional<z3::expr> SwarmSymbolic::atom(const explorer::Expr& e, const Sym& 
   const auto f = swarm_.follower_of(n->robot);
   if (f >= 0) return parts_[static_cast<std::size_t>(f)].atom(inner, s.parts[static_cast<std::size_t>(f)], d);
   const auto& leader = swarm_.scenario().robots[n->robot];
-  const Counts& c = counts();
   if (e.op == Op::name && n->rest == "led") return c.term_lit(static_cast<std::int64_t>(leader.led));
   if (e.op == Op::name && n->rest == "motion") return c.term_lit(static_cast<std::int64_t>(kilobot::Motion::stop));
   if (e.op == Op::name && n->rest == "quiet") return c.term_lit(1);
@@ -360,16 +369,6 @@ std::optional<std::int64_t> SwarmSymbolic::symbol(const explorer::Expr& term, st
   explorer::Expr inner = term;
   inner.text = n->rest;
   return parts_.front().symbol(inner, name);
-}
-
-std::optional<std::string> SwarmSymbolic::unsupported_name(std::string_view name) const {
-  if (name == "quiet") return parts_.front().unsupported_name(name);
-  explorer::Expr e;
-  e.op = explorer::Op::name;
-  e.text = std::string(name);
-  const auto n = named(e, nullptr);
-  if (!n || swarm_.follower_of(n->robot) < 0) return std::nullopt;
-  return parts_.front().unsupported_name(n->rest);
 }
 
 Trace SwarmSymbolic::decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,

@@ -80,8 +80,6 @@ class Symbolic {
   virtual std::optional<z3::expr> atom(const explorer::Expr& e, const Sym& s, model::Diagnostics* d) const = 0;
   /// The value of a symbol beside an enumerated observable (`led == red`).
   virtual std::optional<std::int64_t> symbol(const explorer::Expr&, std::string_view) const { return std::nullopt; }
-  /// Why a name cannot be checked by this engine (`quiet`), if so.
-  virtual std::optional<std::string> unsupported_name(std::string_view) const { return std::nullopt; }
 
   /// The path s[0..last] of a model as a trace (before replay), cut where a
   /// terminal state starts repeating.
@@ -122,6 +120,7 @@ class RobotSymbolic final : public Symbolic {
   struct Incoming {
     std::vector<z3::expr> added;
     z3::expr any;
+    std::optional<z3::expr> calm;  // a slow environment: the robot is quiet (computed once by the swarm)
   };
   RobotSymbolic(const Encoding& enc, kilobot::RobotLoop& loop);
   const kilobot::RobotLoop& loop() const noexcept { return loop_; }
@@ -136,15 +135,20 @@ class RobotSymbolic final : public Symbolic {
   /// One tick when `real` (else `to` repeats `from`): with the scenario's
   /// free messages, or with what a swarm's links bring (`incoming`).
   Step tick(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints,
-            const z3::expr& real, const Incoming* incoming) const;
-  /// Messages may arrive now: the rate limit's window allows it.
-  z3::expr may_hear(const Sym& s) const;
+            const z3::expr& real, const Incoming* incoming, bool quiet_check = false) const;
+  /// RobotLoop::quiet: a tick without messages, with any answers, changes
+  /// nothing the robot has or shows, whatever the colony chooses. A
+  /// universal formula over the tick's variables (a stopped robot is quiet,
+  /// one in error is not).
+  z3::expr quiet(const Sym& s) const;
+  /// The rate limit's window allows messages now (a slow environment also
+  /// wants the robot quiet: see quiet()).
+  z3::expr window_allows(const Sym& s) const;
   z3::expr is_words(const Sym& s, const std::vector<std::uint32_t>& words) const override;
   std::vector<std::uint32_t> words(const z3::model& m, const Sym& s) const override;
   std::string count_past_255(const Trace& t) const override;
   std::optional<z3::expr> atom(const explorer::Expr& e, const Sym& s, model::Diagnostics* d) const override;
   std::optional<std::int64_t> symbol(const explorer::Expr& term, std::string_view name) const override;
-  std::optional<std::string> unsupported_name(std::string_view name) const override;
   Trace decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
                std::size_t last) const override;
   void replay(Trace& trace) const override;
@@ -153,6 +157,7 @@ class RobotSymbolic final : public Symbolic {
   std::uint32_t extra_index(std::uint32_t word) const { return word - loop_.controller_words(); }
   z3::expr bit(const z3::expr& b) const { return z3::ite(b, counts().lit(1), counts().lit(0)); }
   kilobot::RobotLoop& loop_;
+  mutable std::uint64_t quiet_checks_ = 0;  // names the variables of each quiet formula
 };
 
 /// A swarm of robots in their loops (kilobot::SwarmLoop): each follower a
@@ -180,7 +185,6 @@ class SwarmSymbolic final : public Symbolic {
   std::vector<std::uint32_t> words(const z3::model& m, const Sym& s) const override;
   std::optional<z3::expr> atom(const explorer::Expr& e, const Sym& s, model::Diagnostics* d) const override;
   std::optional<std::int64_t> symbol(const explorer::Expr& term, std::string_view name) const override;
-  std::optional<std::string> unsupported_name(std::string_view name) const override;
   Trace decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
                std::size_t last) const override;
   void replay(Trace& trace) const override;
@@ -214,7 +218,7 @@ Arrivals loop_arrivals(const kilobot::RobotLoop& loop);
 Arrivals swarm_arrivals(const kilobot::SwarmLoop& swarm, std::size_t follower);
 
 /// Why the SMT engine cannot encode this robot's loop, if it cannot.
-std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop);
+std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop, Theory theory);
 /// Why it cannot encode this swarm (a follower's loop it cannot encode, a
 /// link memory too wide for 8 bits), if it cannot.
 std::optional<std::string> swarm_unsupported(const kilobot::SwarmLoop& swarm, Theory theory);

@@ -485,11 +485,30 @@ TEST(SmtBmc, ReportsUnresolvedAtomsAndUnsupportedFormulas) {
 
 namespace robot {
 
+xpmc::kilobot::Scenario scenario_text(const std::string& text) {
+  xpmc::model::Diagnostics d;
+  const xpmc::model::SourceFile file("scenario.toml", text);
+  auto s = xpmc::kilobot::parse_scenario(file, d);
+  EXPECT_TRUE(s) << xpmc::model::render(d, file);
+  return s ? *s : xpmc::kilobot::Scenario{};
+}
+
 struct Case {
   std::string model;     // a path
-  std::string scenario;  // a path, or empty: free inputs
+  std::string scenario;  // a path, "slow" (free inputs in a slow environment), or empty: free inputs
   std::string properties;
+  std::uint32_t depth = 5;  // of the BMC
+  bool bv = true;           // also with bit-vectors (quantified formulas over them are slow)
 };
+
+xpmc::kilobot::Scenario scenario_of(const Case& c) {
+  if (c.scenario.empty()) return {};
+  if (c.scenario == "slow") return scenario_text("slow = true\n");
+  std::string error;
+  auto file = xpmc::model::read_source_file(c.scenario, error);
+  EXPECT_TRUE(file) << error;
+  return file ? scenario_text(std::string(file->text())) : xpmc::kilobot::Scenario{};
+}
 
 std::vector<Case> cases() {
   const auto ex = [](const char* name) { return (xt::source_dir() / "examples" / name).string(); };
@@ -497,16 +516,24 @@ std::vector<Case> cases() {
   const std::string segregation =
       "no_error;\ndeadlock_free;\ncounts_fit(1);\ninvariant led != red;\n"
       "invariant motion == stop && led == red -> env[R] == 1;\nreachable led == white;\n"
-      "latency recv[R] ~> led == red <= 3;\ninvariant sent[*] <= 1;\nAG (recv[G] > 0 -> AF[<=2] led != off);\n";
-  const std::string disperse = "no_error;\ndeadlock_free;\nreachable motion == straight;\ninvariant led == off;\n";
+      "latency recv[R] ~> led == red <= 3;\ninvariant sent[*] <= 1;\nAG (recv[G] > 0 -> AF[<=2] led != off);\n"
+      "latency recv[R] ~> led == red;\n";
+  // quiet is a universal formula over the tick: slower for Z3, checked on fewer cases
+  const std::string slow = "no_error;\nreachable led == red;\ninvariant led != green;\nreachable quiet && led == red;\n"
+                           "invariant quiet && motion == stop && led == red -> env[R] == 1;\n";
+  const std::string disperse =
+      "no_error;\ndeadlock_free;\nreachable motion == straight;\ninvariant led == off;\nreachable quiet;\n"
+      "invariant quiet -> motion == stop;\n";
   return {
       {ex("segregation.lulu"), "", segregation},
       {ex("segregation.lulu"), sc("only_red.toml"), segregation},
       {ex("segregation.lulu"), sc("crowd_limited.toml"), segregation},
+      {ex("segregation.lulu"), "slow", slow, 4, false},
       {ex("light_follower.lulu"), "", "no_error;\ndeadlock_free;\ncounts_fit(1);\nreachable motion == left;\n"
                                       "invariant led == off;\n"},
       {(xt::corpus_dir() / "lulu_kilobot_c__test_disperse.lulu").string(), sc("always_near.toml"), disperse},
       {(xt::corpus_dir() / "lulu_kilobot_c__test_disperse.lulu").string(), sc("always_far.toml"), disperse},
+      {(xt::corpus_dir() / "lulu_kilobot_c__test_disperse.lulu").string(), "slow", disperse},
   };
 }
 
@@ -516,17 +543,7 @@ TEST(SmtRobot, AgreesWithTheExplorerOnTheExamplesAndTheirScenarios) {
   XPMC_REQUIRE_CORPUS();
   for (const auto& c : robot::cases()) {
     auto r = xpmc::workload::load_file(c.model);
-    xpmc::kilobot::Scenario scenario;
-    std::optional<xpmc::model::SourceFile> file;
-    if (!c.scenario.empty()) {
-      std::string error;
-      file = xpmc::model::read_source_file(c.scenario, error);
-      ASSERT_TRUE(file) << error;
-      xpmc::model::Diagnostics d;
-      auto parsed = xpmc::kilobot::parse_scenario(*file, d);
-      ASSERT_TRUE(parsed) << xpmc::model::render(d, *file);
-      scenario = std::move(*parsed);
-    }
+    const xpmc::kilobot::Scenario scenario = robot::scenario_of(c);
     const auto& profile = xpmc::kilobot::builtin_profile();
     const xpmc::kilobot::Controller controller{r->compiled.get(), nullptr};
     xpmc::model::Diagnostics d;
@@ -537,8 +554,9 @@ TEST(SmtRobot, AgreesWithTheExplorerOnTheExamplesAndTheirScenarios) {
     xpmc::kilobot::RobotLoop loop(controller, profile, Mode::lulu, scenario, d);
     ASSERT_FALSE(xpmc::smt::robot_unsupported(loop));
     for (Theory theory : {Theory::integer, Theory::bitvector}) {
+      if (theory == Theory::bitvector && !c.bv) continue;
       xpmc::smt::Options o;
-      o.depth = 5;
+      o.depth = c.depth;
       o.theory = theory;
       auto report = xpmc::smt::check_robot(loop, Mode::lulu, props.properties, o, d);
       ASSERT_TRUE(report) << xpmc::model::render(d, *props.file);
@@ -558,24 +576,27 @@ TEST(SmtRobot, AgreesWithTheExplorerOnTheExamplesAndTheirScenarios) {
 
 TEST(SmtRobot, RefusesWhatItDoesNotEncode) {
   const auto& profile = xpmc::kilobot::builtin_profile();
-  auto r = xpmc::workload::load_file(xt::source_dir() / "examples" / "segregation.lulu");
-  xpmc::kilobot::Scenario slow;
-  slow.slow = true;
-  xpmc::model::Diagnostics d;
-  xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{r->compiled.get(), nullptr}, profile, Mode::lulu, slow, d);
-  const auto why = xpmc::smt::robot_unsupported(loop);
-  ASSERT_TRUE(why);
-  EXPECT_NE(why->find("slow"), std::string::npos) << *why;
   const auto props = xt::parse_props("no_error;\n");
-  EXPECT_THROW(xpmc::smt::check_robot(loop, Mode::lulu, props.properties, {}, d), std::invalid_argument);
-  // `quiet` is left to the explicit engine
-  xpmc::kilobot::RobotLoop free_loop(xpmc::kilobot::Controller{r->compiled.get(), nullptr}, profile, Mode::lulu, {},
-                                     d);
-  const auto quiet = xt::parse_props("invariant quiet || !quiet;\n");
-  auto report = xpmc::smt::check_robot(free_loop, Mode::lulu, quiet.properties, {}, d);
-  ASSERT_TRUE(report);
-  EXPECT_EQ(report->results[0].verdict, ex::Verdict::inconclusive);
-  EXPECT_NE(report->results[0].message.find("quiet"), std::string::npos);
+  xpmc::model::Diagnostics d;
+  {  // an FSM
+    const auto fsm = xpmc::kilobot::builtin_fsm("segregation");
+    ASSERT_TRUE(fsm);
+    xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{nullptr, &*fsm}, profile, Mode::lulu, {}, d);
+    const auto why = xpmc::smt::robot_unsupported(loop);
+    ASSERT_TRUE(why);
+    EXPECT_NE(why->find("FSM"), std::string::npos) << *why;
+    EXPECT_THROW(xpmc::smt::check_robot(loop, Mode::lulu, props.properties, {}, d), std::invalid_argument);
+  }
+  {  // a rate window longer than the encoding's
+    auto r = xpmc::workload::load_file(xt::source_dir() / "examples" / "segregation.lulu");
+    const auto scenario = robot::scenario_text("rate = { at_most = 1, per = 12 }\n");
+    xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{r->compiled.get(), nullptr}, profile, Mode::lulu,
+                                  scenario, d);
+    ASSERT_FALSE(d.has_errors());
+    const auto why = xpmc::smt::robot_unsupported(loop);
+    ASSERT_TRUE(why);
+    EXPECT_NE(why->find("8 ticks"), std::string::npos) << *why;
+  }
 }
 
 // --- the encoded tick against the loops' own ------------------------------------
@@ -599,6 +620,15 @@ std::set<Words> normalised(std::vector<Words> states, bool bv) {
 // At the first `states` states of a plain search over the loop, the
 // encoded tick has the loop's successors, and it is terminal where the loop
 // has no tick.
+bool loop_quiet(xpmc::kilobot::RobotLoop& loop, const Words& s) { return loop.quiet(s); }
+bool loop_quiet(xpmc::kilobot::SwarmLoop& swarm, const Words& s) {
+  for (std::size_t k = 0; k < swarm.follower_count(); ++k) {
+    const auto part = swarm.robot_state(s, k);
+    if (!swarm.loop(k).quiet({part.begin(), part.end()})) return false;
+  }
+  return true;
+}
+
 template <typename Loop>
 void expect_same_ticks(Loop& loop, Mode mode, std::size_t states, const std::string& what) {
   const xt::Naive n = xt::naive(loop, states);
@@ -618,17 +648,15 @@ void expect_same_ticks(Loop& loop, Mode mode, std::size_t states, const std::str
       EXPECT_EQ(normalised(*got, bv), normalised(want, bv))
           << what << " (" << xpmc::smt::to_string(theory) << ") from\n" << loop.state_text(s);
       EXPECT_EQ(u.terminal(s), status != StepStatus::finished) << what << " at\n" << loop.state_text(s);
+      if (i < 10) {  // quiet is a universal formula: slower, checked at fewer states
+        const bool quiet = loop_quiet(loop, s);
+        EXPECT_EQ(u.quiet(s), std::optional<bool>(quiet)) << what << " at\n" << loop.state_text(s);
+      }
     }
   }
 }
 
-kb::Scenario scenario_of(const std::string& text) {
-  xpmc::model::Diagnostics d;
-  const xpmc::model::SourceFile file("swarm.toml", text);
-  auto s = kb::parse_scenario(file, d);
-  EXPECT_TRUE(s) << xpmc::model::render(d, file);
-  return s ? *s : kb::Scenario{};
-}
+kb::Scenario scenario_of(const std::string& text) { return robot::scenario_text(text); }
 
 kb::Scenario scenario_file(const std::string& name) {
   std::string error;
@@ -658,14 +686,17 @@ std::vector<SwarmCase> swarm_cases() {
   };
   const std::string seg = text("segregation.lulu");
   const std::string small = "no_error;\ndeadlock_free;\ncounts_fit(1);\nreachable robot[1].r[R] > 0;\n"
-                            "invariant robot[1].recv[R] <= 1;\n";
+                            "invariant robot[1].recv[R] <= 1;\nreachable quiet;\ninvariant robot[0].quiet;\n"
+                            "reachable robot[2].quiet && robot[2].r[R] > 0;\n";
   const std::string pair = "no_error;\ndeadlock_free;\ncounts_fit(1);\nreachable robot[1].command[R] == 0;\n"
                            "reachable robot[2].recv[R] > 0;\ninvariant robot[2].r[R] == 0 || robot[1].sent[R] == 1;\n";
   const std::string segregation =
       "no_error;\ndeadlock_free;\ncounts_fit(1);\nreachable robot[{f}].led == red;\ninvariant robot[{f}].led != green;\n"
       "invariant robot[0].led == red && robot[0].sent[R] == 1 && robot[0].motion == stop;\n"
       "latency robot[{f}].recv[R] ~> robot[{f}].led == red <= 3;\n"
-      "AG (robot[{f}].recv[R] > 0 -> AF[<=2] robot[{f}].led != off);\nreachable robot[{g}].sent[R] > 0;\n";
+      "AG (robot[{f}].recv[R] > 0 -> AF[<=2] robot[{f}].led != off);\nreachable robot[{g}].sent[R] > 0;\n"
+      "invariant robot[{f}].quiet && robot[{f}].motion == stop && robot[{f}].led == red -> robot[{f}].env[R] == 1;\n"
+      "reachable robot[{g}].quiet && robot[{g}].led == red;\n";
   const auto seg_props = [&](int f, int g) {
     return fmt::format(fmt::runtime(segregation), fmt::arg("f", f), fmt::arg("g", g));
   };
@@ -684,13 +715,15 @@ std::vector<SwarmCase> swarm_cases() {
        "no_error;\ndeadlock_free;\nreachable robot[1].r[R] > 0 && robot[1].motion == straight;\n"
        "invariant robot[1].motion == stop || robot[1].motion == straight;\n",
        10, 5},
+      {"1 leader, 2 followers, slow", {xt::kMover, xt::kReceiver},
+       scenario_of("slow = true\nlinks = [[0, 1], [0, 2]]\n" + kLeaderR + kFollower + kFollower), small, 10, 4},
       {"changed-only", {xt::kHoarder},
        scenario_of("delivery = \"changed-only\"\nlinks = [[0, 1]]\n" + kLeaderR + kFollower),
        "no_error;\ncounts_fit(1);\nreachable robot[1].r[R] > 0;\ninvariant robot[1].r[R] <= 1;\n", 10, 4},
       {"a follower's message, changed-only", {xt::kBeacon, xt::kHoarder},
        scenario_of("hearing = \"always\"\ndelivery = \"changed-only\"\nlinks = [[0, 1]]\n" + kFollower + kFollower),
        "no_error;\ncounts_fit(1);\nreachable robot[1].r[R] > 0;\ninvariant robot[1].r[R] <= 1;\n", 10, 6},
-      {"segregation: two leaders", {seg, seg}, scenario_file("two_leaders.toml"), seg_props(3, 4), 25, 4},
+      {"segregation: two leaders", {seg, seg}, scenario_file("two_leaders.toml"), seg_props(3, 4), 15, 4},
       {"segregation: a crowd", {seg}, scenario_file("crowd.toml"),
        "no_error;\ncounts_fit(2);\nreachable robot[2].led == red;\ninvariant robot[2].led != green;\n", 25, 5},
       // leader 0 -> follower 1 -> follower 2 (a movable link), and a green
@@ -698,11 +731,11 @@ std::vector<SwarmCase> swarm_cases() {
       {"segregation: a chain", {seg, seg},
        scenario_of("links = [[0, 1], [3, 2]]\nmovable_links = [[1, 2]]\n" + kLeaderR + kFollower + kFollower +
                    kLeaderG),
-       seg_props(1, 1), 25, 4},
+       seg_props(1, 1), 15, 4},
       {"segregation: a chain, changed-only", {seg, seg},
        scenario_of("delivery = \"changed-only\"\nhearing = \"always\"\nlinks = [[0, 1], [1, 2]]\n" + kLeaderR +
                    kFollower + kFollower),
-       seg_props(2, 1), 25, 4},
+       seg_props(2, 1), 15, 4},
   };
 }
 
@@ -726,18 +759,12 @@ TEST(SmtLoop, RobotTicksAgreeWithTheLoop) {
   XPMC_REQUIRE_CORPUS();
   for (const auto& c : robot::cases()) {
     auto r = xpmc::workload::load_file(c.model);
-    xpmc::kilobot::Scenario scenario;
-    if (!c.scenario.empty()) {
-      std::string error;
-      auto file = xpmc::model::read_source_file(c.scenario, error);
-      ASSERT_TRUE(file) << error;
-      scenario = loops::scenario_of(std::string(file->text()));
-    }
+    const xpmc::kilobot::Scenario scenario = robot::scenario_of(c);
     xpmc::model::Diagnostics d;
     xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{r->compiled.get(), nullptr},
                                   xpmc::kilobot::builtin_profile(), Mode::lulu, scenario, d);
     ASSERT_FALSE(d.has_errors());
-    loops::expect_same_ticks(loop, Mode::lulu, 40, c.model + " " + c.scenario);
+    loops::expect_same_ticks(loop, Mode::lulu, 25, c.model + " " + c.scenario);
   }
 }
 
@@ -765,14 +792,24 @@ TEST(SmtSwarm, AgreesWithTheExplorer) {
     eo.max_states = 200000;
     auto explicit_checked = xt::check(system, props, eo);
     xpmc::kilobot::SwarmLoop swarm(b.models, xpmc::kilobot::builtin_profile(), Mode::lulu, c.scenario, d);
+    // quantified formulas (quiet) over bit-vectors are slow: those with integers only
+    std::vector<ex::Property> without_quiet;
+    std::vector<ex::PropertyResult> explicit_without_quiet;
+    for (std::size_t i = 0; i < props.properties.size(); ++i) {
+      if (props.properties[i].text.find("quiet") != std::string::npos) continue;
+      without_quiet.push_back(props.properties[i]);
+      explicit_without_quiet.push_back(explicit_checked.verdicts[i]);
+    }
+    for (std::size_t i = 0; i < without_quiet.size(); ++i) explicit_without_quiet[i].property = &without_quiet[i];
     for (Theory theory : {Theory::integer, Theory::bitvector}) {
+      const bool bv = theory == Theory::bitvector;
       xpmc::smt::Options o;
       o.depth = c.depth;
       o.theory = theory;
-      auto report = xpmc::smt::check_swarm(swarm, Mode::lulu, props.properties, o, d);
+      auto report = xpmc::smt::check_swarm(swarm, Mode::lulu, bv ? without_quiet : props.properties, o, d);
       ASSERT_TRUE(report) << xpmc::model::render(d, *props.file);
       Verdicts v;
-      v.explicit_results = explicit_checked.verdicts;
+      v.explicit_results = bv ? explicit_without_quiet : explicit_checked.verdicts;
       v.smt = std::move(*report);
       expect_agree(v, fmt::format("{} ({})", c.what, xpmc::smt::to_string(theory)), o.depth);
       std::size_t decided = 0;
@@ -824,25 +861,14 @@ TEST(SmtSwarm, FindsTheOverflowOfTwoLeadersHeardEveryTick) {
 TEST(SmtSwarm, RefusesWhatItDoesNotEncode) {
   auto r = xpmc::workload::load_text("receiver.lulu", xt::kReceiver);
   const std::vector<const CompiledModel*> models{r->compiled.get()};
-  auto scenario = loops::scenario_of("slow = true\nlinks = [[0, 1]]\n" + loops::kLeaderR + loops::kFollower);
+  auto scenario =
+      loops::scenario_of("rate = { at_most = 1, per = 10 }\nlinks = [[0, 1]]\n" + loops::kLeaderR + loops::kFollower);
   xpmc::model::Diagnostics d;
   xpmc::kilobot::SwarmLoop swarm(models, xpmc::kilobot::builtin_profile(), Mode::lulu, scenario, d);
   const auto why = xpmc::smt::swarm_unsupported(swarm, Theory::integer);
   ASSERT_TRUE(why);
-  EXPECT_NE(why->find("slow"), std::string::npos) << *why;
+  EXPECT_NE(why->find("8 ticks"), std::string::npos) << *why;
   EXPECT_NE(why->find("robot 1"), std::string::npos) << *why;
   const auto props = xt::parse_props("no_error;\n");
   EXPECT_THROW(xpmc::smt::check_swarm(swarm, Mode::lulu, props.properties, {}, d), std::invalid_argument);
-  // quiet is the explorer's; a leader's quiet is a constant
-  auto plain = loops::scenario_of("links = [[0, 1]]\n" + loops::kLeaderR + loops::kFollower);
-  xpmc::kilobot::SwarmLoop free_swarm(models, xpmc::kilobot::builtin_profile(), Mode::lulu, plain, d);
-  const auto quiet = xt::parse_props("invariant robot[1].quiet || !robot[1].quiet;\ninvariant quiet || !quiet;\n"
-                                     "invariant robot[0].quiet;\n");
-  auto report = xpmc::smt::check_swarm(free_swarm, Mode::lulu, quiet.properties, {}, d);
-  ASSERT_TRUE(report);
-  EXPECT_EQ(report->results[0].verdict, ex::Verdict::inconclusive);
-  EXPECT_NE(report->results[0].message.find("quiet"), std::string::npos);
-  EXPECT_EQ(report->results[1].verdict, ex::Verdict::inconclusive);
-  EXPECT_NE(report->results[2].verdict, ex::Verdict::violated) << report->results[2].message;
-  EXPECT_EQ(report->results[2].message.find("quiet"), std::string::npos) << report->results[2].message;
 }

@@ -137,9 +137,10 @@ std::optional<Report> check(const model::CompiledModel& model, model::Mode mode,
                             const std::vector<explorer::Property>& properties, const Options& options,
                             model::Diagnostics& diagnostics);
 
-/// Why the SMT engine cannot encode this robot's loop (an FSM, a slow
-/// environment), if it cannot.
-std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop);
+/// Why the SMT engine cannot encode this robot's loop in `theory` (an FSM,
+/// a rate window over 8 ticks, a remembered answer id past 8 bits), if it
+/// cannot.
+std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop, Theory theory = Theory::integer);
 
 /// Checks `properties` on a robot running its colony in the control loop
 /// (semantics.md section 7) under the loop's scenario, one step per tick.
@@ -178,6 +179,9 @@ class LoopUnrolling {
                                                                     std::size_t limit);
   /// Whether the encoding calls `from` terminal (no tick: stopped, error).
   bool terminal(const std::vector<std::uint32_t>& from);
+  /// Whether the encoding calls `from` quiet (for a swarm: every follower),
+  /// or nothing when Z3 cannot tell.
+  std::optional<bool> quiet(const std::vector<std::uint32_t>& from);
 
  private:
   struct Impl;
