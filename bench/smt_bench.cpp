@@ -1,12 +1,14 @@
 // BMC depth over time: the SMT engine checks `no_error` on the segregation
-// colony in its Kilobot loop (one robot, free inputs) and on a 3-robot
-// swarm (a red leader and two followers in a chain: 0 -> 1 -> 2), with
+// colony in its Kilobot loop (one robot, free inputs), on a 3-robot swarm
+// (a red leader and two followers in a chain: 0 -> 1 -> 2), and
+// `deadlock_free` on the paper's segregation FSM in the same loop, with
 // integer counts and with 8-bit vectors, each for a solver-time budget
 // (default 60 s), and prints the time at which each depth was finished and
 // the depth reached. The explorer's figures for the same systems are
 // printed beside them.
 //
-//   xpmc_smt_bench [SECONDS] [int|bv|both] [robot|swarm|both]
+//   xpmc_smt_bench [SECONDS] [int|bv|both] [robot|swarm|fsm|both|all]
+// (both: robot and swarm; all, the default: the three)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -45,8 +47,9 @@ void explicit_figures(const char* what, xpmc::explorer::TransitionSystem& system
 
 void print_report(const char* what, xpmc::smt::Theory theory, const xpmc::smt::Report& report) {
   const auto& res = report.results.front();
-  std::printf("smt %s, %s: depth %u reached in %.1f s of solver time for no_error (%s); %llu solver calls\n",
+  std::printf("smt %s, %s: depth %u reached in %.1f s of solver time for %s (%s); %llu solver calls\n",
               std::string(xpmc::smt::to_string(theory)).c_str(), what, res.depth, res.seconds,
+              res.property->text.c_str(),
               std::string(xpmc::explorer::to_string(res.verdict)).c_str(),
               static_cast<unsigned long long>(report.solver_calls));
   std::printf("  depth  finished at (s)  this depth (s)\n");
@@ -80,7 +83,7 @@ xpmc::kilobot::Scenario chain() {
 int main(int argc, char** argv) {
   const double budget = argc > 1 ? std::atof(argv[1]) : 60.0;
   const std::string which = argc > 2 ? argv[2] : "both";
-  const std::string systems = argc > 3 ? argv[3] : "both";
+  const std::string systems = argc > 3 ? argv[3] : "all";
   auto r = xpmc::workload::load_file(example("segregation.lulu"));
   const auto& profile = xpmc::kilobot::builtin_profile();
   xpmc::model::Diagnostics d;
@@ -88,7 +91,11 @@ int main(int argc, char** argv) {
   const xpmc::kilobot::Controller colony{r->compiled.get(), nullptr};
   const xpmc::kilobot::Scenario swarm_scenario = chain();
   const std::vector<const xpmc::model::CompiledModel*> followers{r->compiled.get(), r->compiled.get()};
-  const bool robot = systems != "swarm", swarm = systems != "robot";
+  const bool robot = systems == "robot" || systems == "both" || systems == "all";
+  const bool swarm = systems == "swarm" || systems == "both" || systems == "all";
+  const bool fsm = systems == "fsm" || systems == "all";
+  const auto machine = *xpmc::kilobot::builtin_fsm("segregation");
+  const xpmc::kilobot::Controller paper_fsm{nullptr, &machine};
 
   if (robot) {  // the explorer on the same systems, for scale
     xpmc::explorer::RobotSystem system(colony, profile, xpmc::model::Mode::lulu, free_inputs, d);
@@ -99,9 +106,14 @@ int main(int argc, char** argv) {
     if (d.has_errors()) return 2;
     explicit_figures("3-robot swarm", system);
   }
+  if (fsm) {
+    xpmc::explorer::RobotSystem system(paper_fsm, profile, xpmc::model::Mode::lulu, free_inputs, d);
+    explicit_figures("the segregation FSM", system);
+  }
 
-  xpmc::model::SourceFile props_file("bench.props", "no_error;");
+  xpmc::model::SourceFile props_file("bench.props", "no_error;"), fsm_props_file("bench.props", "deadlock_free;");
   auto props = xpmc::explorer::parse_properties(props_file, d);
+  auto fsm_props = xpmc::explorer::parse_properties(fsm_props_file, d);
   for (const auto theory : {xpmc::smt::Theory::integer, xpmc::smt::Theory::bitvector}) {
     if (which != "both" && which != xpmc::smt::to_string(theory)) continue;
     xpmc::smt::Options o;
@@ -119,6 +131,12 @@ int main(int argc, char** argv) {
       auto report = xpmc::smt::check_swarm(loop, xpmc::model::Mode::lulu, props, o, d);
       if (!report) return 2;
       print_report("3-robot swarm", theory, *report);
+    }
+    if (fsm) {
+      xpmc::kilobot::RobotLoop loop(paper_fsm, profile, xpmc::model::Mode::lulu, free_inputs, d);
+      auto report = xpmc::smt::check_robot(loop, xpmc::model::Mode::lulu, fsm_props, o, d);
+      if (!report) return 2;
+      print_report("the segregation FSM", theory, *report);
     }
   }
   return 0;

@@ -509,9 +509,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     for (auto& run : runs) {
       if (!run.context.robot) continue;
       std::string why;
-      if (fsm) {
-        why = "the SMT engine encodes a colony in the robot's loop, not an FSM";
-      } else if (run.swarm_system) {
+      if (run.swarm_system) {
         if (auto no = smt::swarm_unsupported(run.swarm_system->swarm(), theory_of(options))) {
           why = *no;
         }
@@ -663,22 +661,17 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
                           {"solver_calls", smt_totals.solver_calls},
                           {"seconds", smt_totals.seconds}};
   };
-  auto robot_of = [](const smt::Trace& t) {
-    RobotTrace r;
+  // A robot's or a swarm's SMT trace as the explorer's (its ticks, its terminal loop).
+  auto loop_trace_of = []<class LoopTrace>(const smt::Trace& t, const auto& ticks) {
+    LoopTrace r;
     r.states = t.robot_states;
-    r.ticks = t.ticks;
+    r.ticks = ticks;
     r.terminal_loop = t.terminal;
-    if (t.terminal) r.loop_start = t.ticks.size();
+    if (t.terminal) r.loop_start = ticks.size();
     return r;
   };
-  auto swarm_of = [](const smt::Trace& t) {
-    SwarmTrace r;
-    r.states = t.robot_states;
-    r.ticks = t.swarm_ticks;
-    r.terminal_loop = t.terminal;
-    if (t.terminal) r.loop_start = t.swarm_ticks.size();
-    return r;
-  };
+  auto robot_of = [&](const smt::Trace& t) { return loop_trace_of.operator()<RobotTrace>(t, t.ticks); };
+  auto swarm_of = [&](const smt::Trace& t) { return loop_trace_of.operator()<SwarmTrace>(t, t.swarm_ticks); };
   auto smt_trace_json = [&](const smt::Trace& t, const std::string& what) {
     if (swarm_system) {
       return swarm_trace_json(swarm_of(t), swarm_system->swarm(), runnable, options.file, *mode, *setup, what);

@@ -635,15 +635,23 @@ std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop, The
   return detail::robot_unsupported(loop, theory);
 }
 
+namespace {
+// The encoding of a robot's colony with what its loop may bring; none for an FSM.
+std::unique_ptr<Encoding> robot_encoding(z3::context& ctx, const kilobot::RobotLoop& loop, model::Mode mode,
+                                         Theory theory, bool broken) {
+  if (loop.is_fsm()) return nullptr;
+  return std::make_unique<Encoding>(ctx, loop.model(), mode, theory, broken, detail::loop_arrivals(loop));
+}
+}  // namespace
+
 std::optional<Report> check_robot(kilobot::RobotLoop& loop, model::Mode mode,
                                   const std::vector<explorer::Property>& properties, const Options& options,
                                   model::Diagnostics& diagnostics) {
   if (auto why = detail::robot_unsupported(loop, options.theory)) throw std::invalid_argument(*why);
   try {
     z3::context ctx;
-    const Encoding enc(ctx, loop.model(), mode, options.theory, options.break_error_check_for_tests,
-                       detail::loop_arrivals(loop));
-    const detail::RobotSymbolic sys(enc, loop);
+    const auto enc = robot_encoding(ctx, loop, mode, options.theory, options.break_error_check_for_tests);
+    const detail::RobotSymbolic sys(ctx, options.theory, enc.get(), loop);
     Engine engine(sys, options);
     return engine.run(properties, diagnostics);
   } catch (const z3::exception& e) {
@@ -661,6 +669,10 @@ std::vector<std::unique_ptr<Encoding>> follower_encodings(z3::context& ctx, cons
                                                           model::Mode mode, Theory theory, bool broken) {
   std::vector<std::unique_ptr<Encoding>> out;
   for (std::size_t k = 0; k < swarm.follower_count(); ++k) {
+    if (swarm.loop(k).is_fsm()) {
+      out.push_back(nullptr);
+      continue;
+    }
     out.push_back(std::make_unique<Encoding>(ctx, swarm.loop(k).model(), mode, theory, broken,
                                              detail::swarm_arrivals(swarm, k)));
   }
@@ -681,7 +693,7 @@ std::optional<Report> check_swarm(kilobot::SwarmLoop& swarm, model::Mode mode,
   try {
     z3::context ctx;
     const auto encodings = follower_encodings(ctx, swarm, mode, options.theory, options.break_error_check_for_tests);
-    const detail::SwarmSymbolic sys(pointers(encodings), swarm);
+    const detail::SwarmSymbolic sys(ctx, options.theory, pointers(encodings), swarm);
     Engine engine(sys, options);
     return engine.run(properties, diagnostics);
   } catch (const z3::exception& e) {
@@ -710,9 +722,8 @@ struct LoopUnrolling::Impl {
 LoopUnrolling::LoopUnrolling(kilobot::RobotLoop& loop, model::Mode mode, Theory theory)
     : impl_(std::make_unique<Impl>()) {
   if (auto why = detail::robot_unsupported(loop, theory)) throw std::invalid_argument(*why);
-  impl_->encodings.push_back(
-      std::make_unique<Encoding>(impl_->ctx, loop.model(), mode, theory, false, detail::loop_arrivals(loop)));
-  impl_->sys = std::make_unique<detail::RobotSymbolic>(*impl_->encodings[0], loop);
+  impl_->encodings.push_back(robot_encoding(impl_->ctx, loop, mode, theory, false));
+  impl_->sys = std::make_unique<detail::RobotSymbolic>(impl_->ctx, theory, impl_->encodings[0].get(), loop);
   impl_->prepare();
 }
 
@@ -720,7 +731,7 @@ LoopUnrolling::LoopUnrolling(kilobot::SwarmLoop& swarm, model::Mode mode, Theory
     : impl_(std::make_unique<Impl>()) {
   if (auto why = detail::swarm_unsupported(swarm, theory)) throw std::invalid_argument(*why);
   impl_->encodings = follower_encodings(impl_->ctx, swarm, mode, theory, false);
-  impl_->sys = std::make_unique<detail::SwarmSymbolic>(pointers(impl_->encodings), swarm);
+  impl_->sys = std::make_unique<detail::SwarmSymbolic>(impl_->ctx, theory, pointers(impl_->encodings), swarm);
   impl_->prepare();
 }
 

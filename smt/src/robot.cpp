@@ -1,8 +1,11 @@
-// A robot running its colony in the Kilobot control loop, encoded tick by
-// tick as kilobot::RobotLoop runs it (semantics.md section 7): messages
-// arrive into in_global_env, the input module answers the requests held,
-// END sends out_global_env, one colony step, the motion and LED agents set
-// the outputs; the scenario restricts the inputs and keeps its memory.
+// A robot running its controller in the Kilobot control loop, encoded tick
+// by tick as kilobot::RobotLoop runs it (semantics.md section 7). A colony:
+// messages arrive into in_global_env, the input module answers the
+// requests held, END sends out_global_env, one colony step, the motion and
+// LED agents set the outputs. An FSM (semantics.md section 8, docs/fsm.md):
+// the messages and the sensors' answers raise the tick's event, the first
+// transition that leaves the state on it fires, its target's action sets
+// the outputs. The scenario restricts the inputs and keeps its memory.
 #include <algorithm>
 #include <bit>
 #include <unordered_set>
@@ -35,7 +38,12 @@ Arrivals loop_arrivals(const RobotLoop& loop) {
 }
 
 std::optional<std::string> robot_unsupported(const RobotLoop& loop, Theory theory) {
-  if (loop.is_fsm()) return "the SMT engine encodes a colony in the robot's loop, not an FSM";
+  if (loop.is_fsm() && theory == Theory::bitvector) {
+    // the state and the latched event plus one are 8-bit words
+    if (loop.fsm().states.size() > 256 || loop.fsm().events.size() > 254) {
+      return "the FSM's states or events do not fit 8 bits: use --theory int";
+    }
+  }
   if (theory == Theory::bitvector && loop.scenario().slow) {
     for (const auto& a : loop.answerables()) {
       for (ObjectId o : a.responses) {
@@ -53,12 +61,22 @@ std::optional<std::string> robot_unsupported(const RobotLoop& loop, Theory theor
   return std::nullopt;
 }
 
-RobotSymbolic::RobotSymbolic(const Encoding& enc, RobotLoop& loop) : Symbolic(enc), loop_(loop) {}
+RobotSymbolic::RobotSymbolic(z3::context& ctx, Theory theory, const Encoding* enc, RobotLoop& loop)
+    : Symbolic(ctx, theory), enc_(enc), loop_(loop) {
+  if ((enc == nullptr) != loop.is_fsm()) throw std::logic_error("RobotSymbolic: an encoding exactly for a colony");
+}
 
 Sym RobotSymbolic::fresh(const std::string& prefix) const {
   Sym s(ctx());
-  s.colony = enc_.fresh(prefix);
-  s.vars = s.colony.vars;
+  if (enc_) {
+    s.colony = enc_->fresh(prefix);
+    s.vars = s.colony.vars;
+  } else {
+    for (const char* name : {"state", "event"}) {
+      s.own.push_back(counts().var(prefix + name));
+      s.vars.push_back(s.own.back());
+    }
+  }
   const std::uint32_t n = loop_.word_count() - loop_.controller_words();
   for (std::uint32_t i = 0; i < n; ++i) s.extra.push_back(counts().lit(0));
   const auto var = [&](std::uint32_t word, const std::string& name) {
@@ -74,7 +92,7 @@ Sym RobotSymbolic::fresh(const std::string& prefix) const {
   };
   var(loop_.led_word(), "led");
   var(loop_.motion_word(), "motion");
-  s.stopped = flag(loop_.halted_word(), "stopped");
+  if (enc_) s.stopped = flag(loop_.halted_word(), "stopped");  // an FSM never halts: the word stays 0
   for (std::size_t i = 0; i < loop_.receivable().size(); ++i) flag(loop_.received_word(i), fmt::format("rx{}", i));
   for (std::size_t i = 0; i < loop_.sendable().size(); ++i) flag(loop_.sent_word(i), fmt::format("tx{}", i));
   if (loop_.sequence_word() != RobotLoop::kNoWord) var(loop_.sequence_word(), "seq");
@@ -89,7 +107,12 @@ z3::expr RobotSymbolic::initial(const Sym& s) const { return is_words(s, loop_.i
 
 z3::expr RobotSymbolic::is_words(const Sym& s, const std::vector<std::uint32_t>& words) const {
   const std::uint32_t base = loop_.controller_words();
-  z3::expr out = enc_.is(s.colony, model::Configuration{{words.begin(), words.begin() + base}});
+  z3::expr out = ctx().bool_val(true);
+  if (enc_) {
+    out = enc_->is(s.colony, model::Configuration{{words.begin(), words.begin() + base}});
+  } else {
+    for (std::uint32_t w = 0; w < base; ++w) out = out && s.own[w] == counts().lit(words[w]);
+  }
   for (std::uint32_t w = base; w < loop_.word_count(); ++w) {
     out = out && s.extra[extra_index(w)] == counts().lit(words[w]);
   }
@@ -97,21 +120,39 @@ z3::expr RobotSymbolic::is_words(const Sym& s, const std::vector<std::uint32_t>&
 }
 
 std::vector<std::uint32_t> RobotSymbolic::words(const z3::model& m, const Sym& s) const {
-  model::Configuration c = enc_.decode(m, s.colony);
-  std::vector<std::uint32_t> w = std::move(c.words);
+  std::vector<std::uint32_t> w;
+  if (enc_) {
+    w = enc_->decode(m, s.colony).words;
+  } else {
+    for (const auto& e : s.own) w.push_back(static_cast<std::uint32_t>(counts().value(m, e)));
+  }
   for (const auto& e : s.extra) w.push_back(static_cast<std::uint32_t>(counts().value(m, e)));
   return w;
 }
 
+z3::expr RobotSymbolic::count_above(const Sym& s, std::uint64_t limit) const {
+  return enc_ ? enc_->count_above(s.colony, limit) : ctx().bool_val(false);
+}
+
 std::string RobotSymbolic::count_past_255(const Trace& t) const {
-  return t.robot_states.empty() ? std::string() : count_past(enc_.model(), t.robot_states.back());
+  return t.robot_states.empty() || !enc_ ? std::string() : count_past(enc_->model(), t.robot_states.back());
 }
 
 z3::expr RobotSymbolic::well_formed(const Sym& s) const {
-  z3::expr out = enc_.well_formed(s.colony);
+  const Counts& c = counts();
+  z3::expr out = ctx().bool_val(true);
+  if (enc_) {
+    out = enc_->well_formed(s.colony);
+  } else {
+    // a state, and an event or none (always none without the latch)
+    const kilobot::Fsm& f = loop_.fsm();
+    out = c.gt(c.lit(f.states.size()), s.own[0]) &&
+          (f.latch ? c.le(s.own[1], c.lit(f.events.size())) : s.own[1] == c.lit(0));
+    if (!c.bv()) out = out && s.own[0] >= 0 && s.own[1] >= 0;
+  }
   const auto max = loop_.extra_word_maxima();
-  for (std::size_t i = 0; i < max.size(); ++i) out = out && counts().le(s.extra[i], counts().lit(max[i]));
-  if (!counts().bv()) {
+  for (std::size_t i = 0; i < max.size(); ++i) out = out && c.le(s.extra[i], c.lit(max[i]));
+  if (!c.bv()) {
     for (std::size_t i = 0; i < max.size(); ++i) out = out && s.extra[i] >= 0;
   }
   return out;
@@ -131,9 +172,15 @@ z3::expr RobotSymbolic::window_allows(const Sym& s) const {
   return below;
 }
 
+z3::expr RobotSymbolic::answer_is(const Inputs& in, std::size_t j, ObjectId o) const {
+  const auto& rs = loop_.answerables()[j].responses;
+  const auto it = std::find(rs.begin(), rs.end(), o);
+  return it == rs.end() ? ctx().bool_val(false)
+                        : in.answer[j] == counts().lit(static_cast<std::uint64_t>(it - rs.begin()));
+}
+
 Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints,
                          const z3::expr& real, const Incoming* incoming, bool quiet_check) const {
-  const auto& m = enc_.model();
   const Counts& c = counts();
   z3::context& cx = ctx();
   Step st(cx);
@@ -158,35 +205,25 @@ Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& pref
   // 1. messages: free, a set over receivable() within the scenario, one
   //    arrival each; or what the swarm's links bring
   const auto& receivable = loop_.receivable();
-  std::vector<z3::expr> rx;
-  z3::expr any_rx = cx.bool_val(false);
-  State scratch = from.colony;
-  z3::expr wrap = cx.bool_val(false);
+  Inputs in{{}, cx.bool_val(false), {}, {}};
   std::uint32_t keep = 0;
   if (loop_.window_word() != RobotLoop::kNoWord) {
     const auto rate = *loop_.scenario().rate;
     keep = rate.per > 1 ? (1u << (rate.per - 1)) - 1 : 0;
   }
   if (incoming) {
-    auto& env = scratch.env[m.in_global_env()];
-    for (ObjectId o = 0; o < incoming->added.size(); ++o) {
-      const z3::expr& n = incoming->added[o];
-      if (z3::eq(n, c.lit(0))) continue;
-      if (c.bv()) wrap = wrap || z3::ugt(c.wide(env[o]) + c.wide(n), c.wide_lit(255));
-      env[o] = env[o] + n;
-    }
-    for (ObjectId r : receivable) rx.push_back(c.gt(incoming->added[r], c.lit(0)));
-    any_rx = incoming->any;
+    for (ObjectId r : receivable) in.rx.push_back(c.gt(incoming->added[r], c.lit(0)));
+    in.any = incoming->any;
   } else {
     for (std::size_t i = 0; i < receivable.size(); ++i) {
-      rx.push_back(cx.bool_const(fmt::format("{}in{}", prefix, i).c_str()));
+      in.rx.push_back(cx.bool_const(fmt::format("{}in{}", prefix, i).c_str()));
     }
     const auto mask_is = [&](std::uint32_t mask) {
       z3::expr e = cx.bool_val(true);
-      for (std::size_t i = 0; i < rx.size(); ++i) e = e && ((mask >> i) & 1 ? rx[i] : !rx[i]);
+      for (std::size_t i = 0; i < in.rx.size(); ++i) e = e && ((mask >> i) & 1 ? in.rx[i] : !in.rx[i]);
       return e;
     };
-    for (const auto& r : rx) any_rx = any_rx || r;
+    for (const auto& r : in.rx) in.any = in.any || r;
     const z3::expr may_arrive = cx.bool_val(!silent) && window_allows(from) && calm;
     z3::expr sequenced = cx.bool_val(false);
     for (std::size_t k = 0; k < sequence.size(); ++k) sequenced = sequenced || (at(k) && mask_is(sequence[k].mask));
@@ -194,47 +231,103 @@ Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& pref
     for (std::uint32_t mask : loop_.message_masks()) free_set = free_set || mask_is(mask);
     const z3::expr free_tick = z3::ite(may_arrive, free_set, mask_is(0));
     constraints.push_back(z3::implies(real, z3::ite(in_sequence, sequenced, free_tick)));
-    for (std::size_t i = 0; i < receivable.size(); ++i) {
-      z3::expr& v = scratch.env[m.in_global_env()][receivable[i]];
-      if (c.bv()) wrap = wrap || (rx[i] && v == c.lit(255));
-      v = v + bit(rx[i]);
-    }
   }
 
-  // 2. the input module: each request held gets one of its answers
+  // 2. the input module: each request held (an FSM reads every sensor)
+  //    gets one of its answers, as its index among the request's responses
+  //    (ids may not fit 8 bits)
   const auto& answerables = loop_.answerables();
-  // each answer as its index among the request's responses (ids may not fit 8 bits)
-  std::vector<z3::expr> held, answer;
-  const auto answer_is = [&](std::size_t j, ObjectId o) {
-    const auto& rs = answerables[j].responses;
-    const auto it = std::find(rs.begin(), rs.end(), o);
-    return it == rs.end() ? cx.bool_val(false) : answer[j] == c.lit(static_cast<std::uint64_t>(it - rs.begin()));
-  };
   // the answer's object id plus one, as the slow environment remembers it
   const auto answer_word = [&](std::size_t j) {
     const auto& rs = answerables[j].responses;
     z3::expr v = c.lit(0);
-    for (std::size_t k = 0; k < rs.size(); ++k) v = z3::ite(answer[j] == c.lit(k), c.lit(rs[k] + 1ull), v);
+    for (std::size_t k = 0; k < rs.size(); ++k) v = z3::ite(in.answer[j] == c.lit(k), c.lit(rs[k] + 1ull), v);
     return v;
   };
   for (std::size_t j = 0; j < answerables.size(); ++j) {
     const auto& a = answerables[j];
-    held.push_back(c.ge(from.colony.agent[a.agent][a.request], c.lit(1)));
-    answer.push_back(c.var(fmt::format("{}ans{}", prefix, j)));
-    z3::expr allowed = c.le(c.lit(0), answer[j]) && c.gt(c.lit(a.responses.size()), answer[j]);
+    in.held.push_back(enc_ ? c.ge(from.colony.agent[a.agent][a.request], c.lit(1)) : cx.bool_val(true));
+    in.answer.push_back(c.var(fmt::format("{}ans{}", prefix, j)));
+    z3::expr allowed = c.le(c.lit(0), in.answer[j]) && c.gt(c.lit(a.responses.size()), in.answer[j]);
     for (std::size_t k = 0; k < sequence.size() && !quiet_check; ++k) {
       for (const auto& [index, response] : sequence[k].answers) {
-        if (index == j) allowed = z3::ite(at(k), answer_is(j, response), allowed);
+        if (index == j) allowed = z3::ite(at(k), answer_is(in, j, response), allowed);
       }
     }
     if (slow) {
       const z3::expr last = x(loop_.last_answer_word(j));
       allowed = allowed && z3::implies(repeat_answers && last != c.lit(0), answer_word(j) == last);
     }
-    constraints.push_back(z3::implies(real && held[j], allowed));
+    constraints.push_back(z3::implies(real && in.held[j], allowed));
   }
-  // the answers in order: each replaces, in its agent, every request whose
-  // answers include it (RobotLoop::tick)
+
+  // 3.-5. the controller's reaction
+  const Outputs out = enc_ ? colony_tick(from, to, prefix, constraints, real, incoming, in, st)
+                           : fsm_tick(from, to, prefix, constraints, real, in);
+
+  // The loop's words after the tick; a terminal state repeats.
+  const auto set = [&](std::uint32_t word, const z3::expr& value) {
+    constraints.push_back(to.extra[extra_index(word)] == z3::ite(real, value, x(word)));
+  };
+  set(loop_.led_word(), out.led);
+  set(loop_.motion_word(), out.motion);
+  if (enc_) constraints.push_back(to.stopped == z3::ite(real, out.stopped, from.stopped));
+  for (std::size_t i = 0; i < receivable.size(); ++i) set(loop_.received_word(i), bit(in.rx[i]));
+  for (std::size_t i = 0; i < loop_.sendable().size(); ++i) set(loop_.sent_word(i), bit(out.sent[i]));
+  if (has_sequence) {
+    const bool repeat = loop_.scenario().after == kilobot::AfterSequence::repeat;
+    const z3::expr last = pos == c.lit(sequence.size() - 1);
+    set(loop_.sequence_word(),
+        z3::ite(in_sequence, repeat ? z3::ite(last, c.lit(0), pos + c.lit(1)) : pos + c.lit(1), pos));
+  }
+  if (loop_.window_word() != RobotLoop::kNoWord) {
+    // ((window << 1) | any) & keep, over the window's few values
+    const z3::expr w = x(loop_.window_word());
+    z3::expr shifted = c.lit(0);
+    for (std::uint32_t v = 0; v <= keep; ++v) {
+      shifted = z3::ite(w == c.lit(v), c.lit((v << 1) & keep), shifted);
+    }
+    set(loop_.window_word(), keep != 0 ? z3::ite(in.any, shifted + c.lit(1), shifted) : shifted);
+  }
+  for (std::size_t j = 0; j < answerables.size() && slow; ++j) {
+    set(loop_.last_answer_word(j), z3::ite(in.held[j], answer_word(j), x(loop_.last_answer_word(j))));
+  }
+  return st;
+}
+
+// A colony's part of the tick (semantics.md section 7, steps 1 to 5): the
+// messages into in_global_env, the answers into the input agents, END, one
+// colony step, the output agents read.
+RobotSymbolic::Outputs RobotSymbolic::colony_tick(const Sym& from, const Sym& to, const std::string& prefix,
+                                                  z3::expr_vector& constraints, const z3::expr& real,
+                                                  const Incoming* incoming, const Inputs& in, Step& st) const {
+  const Encoding& enc = *enc_;
+  const auto& m = enc.model();
+  const Counts& c = counts();
+  z3::context& cx = ctx();
+  const auto x = [&](std::uint32_t word) -> const z3::expr& { return from.extra[extra_index(word)]; };
+  State scratch = from.colony;
+  z3::expr wrap = cx.bool_val(false);
+  // 1. each message arrival increments in_global_env
+  auto& env = scratch.env[m.in_global_env()];
+  if (incoming) {
+    for (ObjectId o = 0; o < incoming->added.size(); ++o) {
+      const z3::expr& n = incoming->added[o];
+      if (z3::eq(n, c.lit(0))) continue;
+      if (c.bv()) wrap = wrap || z3::ugt(c.wide(env[o]) + c.wide(n), c.wide_lit(255));
+      env[o] = env[o] + n;
+    }
+  } else {
+    const auto& receivable = loop_.receivable();
+    for (std::size_t i = 0; i < receivable.size(); ++i) {
+      z3::expr& v = env[receivable[i]];
+      if (c.bv()) wrap = wrap || (in.rx[i] && v == c.lit(255));
+      v = v + bit(in.rx[i]);
+    }
+  }
+  // 2. the answers in order: each replaces, in its agent, every request
+  //    whose answers include it (RobotLoop::tick)
+  const auto& answerables = loop_.answerables();
   for (std::size_t i = 0; i < answerables.size(); ++i) {
     const auto& ai = answerables[i];
     for (std::size_t j = 0; j < answerables.size(); ++j) {
@@ -242,7 +335,7 @@ Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& pref
       if (aj.agent != ai.agent) continue;
       for (ObjectId o : ai.responses) {
         if (std::find(aj.responses.begin(), aj.responses.end(), o) == aj.responses.end() || o == aj.request) continue;
-        const z3::expr when = held[i] && answer_is(i, o);
+        const z3::expr when = in.held[i] && answer_is(in, i, o);
         auto& counts_of = scratch.agent[ai.agent];
         const z3::expr moved = counts_of[aj.request];
         counts_of[o] = z3::ite(when, counts_of[o] + moved, counts_of[o]);
@@ -252,21 +345,21 @@ Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& pref
   }
   // 3. END in out_global_env: what is there is sent, and out_global_env empties
   const auto& sendable = loop_.sendable();
-  std::vector<z3::expr> sent;
-  for (std::size_t i = 0; i < sendable.size(); ++i) sent.push_back(x(loop_.sent_word(i)) == c.lit(1));
+  Outputs out{cx.bool_val(false), cx.bool_val(false), cx.bool_val(false), {}};
+  for (std::size_t i = 0; i < sendable.size(); ++i) out.sent.push_back(x(loop_.sent_word(i)) == c.lit(1));
   if (auto end = loop_.end_object()) {
     auto& out_env = scratch.env[m.out_global_env()];
     const z3::expr end_now = c.ge(out_env[*end], c.lit(1));
     for (std::size_t i = 0; i < sendable.size(); ++i) {
-      sent[i] = z3::ite(end_now, c.ge(out_env[sendable[i]], c.lit(1)), sent[i]);
+      out.sent[i] = z3::ite(end_now, c.ge(out_env[sendable[i]], c.lit(1)), out.sent[i]);
     }
     for (auto& v : out_env) v = z3::ite(end_now, c.lit(0), v);
   }
 
   // 4. one colony step (a halted colony stops the robot; an error too)
-  State mid = enc_.fresh(prefix + "mid_");
-  st.colony = enc_.step(scratch, mid, prefix, constraints);
-  const z3::expr colony_halted = enc_.halted(scratch);
+  State mid = enc.fresh(prefix + "mid_");
+  st.colony = enc.step(scratch, mid, prefix, constraints);
+  out.stopped = enc.halted(scratch);
 
   // 5. the outputs: the meaningful object of the highest id the agent holds, else as before
   const auto scan = [&](std::int32_t agent, const auto& table, const z3::expr& before) {
@@ -282,46 +375,118 @@ Step RobotSymbolic::tick(const Sym& from, const Sym& to, const std::string& pref
   };
   const z3::expr led_after = scan(loop_.led_agent(), loop_.led_objects(), x(loop_.led_word()));
   const z3::expr motion_after = scan(loop_.motion_agent(), loop_.motion_objects(), x(loop_.motion_word()));
-  const z3::expr led = z3::ite(colony_halted, c.lit(static_cast<std::uint64_t>(Colour::green)),
-                               z3::ite(mid.error, c.lit(static_cast<std::uint64_t>(Colour::red)), led_after));
-  const z3::expr motion = z3::ite(colony_halted || mid.error, c.lit(static_cast<std::uint64_t>(Motion::stop)),
-                                  motion_after);
+  out.led = z3::ite(out.stopped, c.lit(static_cast<std::uint64_t>(Colour::green)),
+                    z3::ite(mid.error, c.lit(static_cast<std::uint64_t>(Colour::red)), led_after));
+  out.motion = z3::ite(out.stopped || mid.error, c.lit(static_cast<std::uint64_t>(Motion::stop)), motion_after);
 
-  // The successor; a terminal state repeats.
-  const auto next = [&](const z3::expr& now, const z3::expr& before) { return z3::ite(real, now, before); };
-  // (a count of in_global_env that wrapped as a message arrived: the state is wrapped)
+  // the configuration after (a count of in_global_env that wrapped as a
+  // message arrived: the state is wrapped); a terminal state repeats
   for (std::size_t i = 0; i < to.colony.vars.size(); ++i) {
     if (c.bv() && z3::eq(to.colony.vars[i], to.colony.wrapped)) continue;
-    constraints.push_back(to.colony.vars[i] == next(mid.vars[i], from.colony.vars[i]));
+    constraints.push_back(to.colony.vars[i] == z3::ite(real, mid.vars[i], from.colony.vars[i]));
   }
-  if (c.bv()) constraints.push_back(to.colony.wrapped == next(mid.wrapped || wrap, from.colony.wrapped));
-  const auto set = [&](std::uint32_t word, const z3::expr& value) {
-    constraints.push_back(to.extra[extra_index(word)] == next(value, x(word)));
-  };
-  set(loop_.led_word(), led);
-  set(loop_.motion_word(), motion);
-  constraints.push_back(to.stopped == z3::ite(real, colony_halted, from.stopped));
-  for (std::size_t i = 0; i < receivable.size(); ++i) set(loop_.received_word(i), bit(rx[i]));
-  for (std::size_t i = 0; i < sendable.size(); ++i) set(loop_.sent_word(i), bit(sent[i]));
-  if (has_sequence) {
-    const bool repeat = loop_.scenario().after == kilobot::AfterSequence::repeat;
-    const z3::expr last = pos == c.lit(sequence.size() - 1);
-    set(loop_.sequence_word(),
-        z3::ite(in_sequence, repeat ? z3::ite(last, c.lit(0), pos + c.lit(1)) : pos + c.lit(1), pos));
-  }
-  if (loop_.window_word() != RobotLoop::kNoWord) {
-    // ((window << 1) | any) & keep, over the window's few values
-    const z3::expr w = x(loop_.window_word());
-    z3::expr shifted = c.lit(0);
-    for (std::uint32_t v = 0; v <= keep; ++v) {
-      shifted = z3::ite(w == c.lit(v), c.lit((v << 1) & keep), shifted);
+  if (c.bv()) constraints.push_back(to.colony.wrapped == z3::ite(real, mid.wrapped || wrap, from.colony.wrapped));
+  return out;
+}
+
+// An FSM's part of the tick (semantics.md section 8, docs/fsm.md "One
+// tick"), written from the document rather than from kilobot::react so that
+// the two can be checked against each other.
+RobotSymbolic::Outputs RobotSymbolic::fsm_tick(const Sym& from, const Sym& to, const std::string& prefix,
+                                               z3::expr_vector& constraints, const z3::expr& real,
+                                               const Inputs& in) const {
+  const kilobot::Fsm& f = loop_.fsm();
+  const Counts& c = counts();
+  z3::context& cx = ctx();
+  const auto x = [&](std::uint32_t word) -> const z3::expr& { return from.extra[extra_index(word)]; };
+  const z3::expr& state = from.own[0];
+  const z3::expr& latched = from.own[1];  // event + 1; 0: none
+  // which answerable request a sensor is (the loop lists them in sensor order)
+  const auto& answerables = loop_.answerables();
+  const auto answered = [&](std::uint32_t sensor, kilobot::FsmObject response) {
+    for (std::size_t j = 0; j < answerables.size(); ++j) {
+      if (answerables[j].agent == sensor) return answer_is(in, j, static_cast<ObjectId>(response));
     }
-    set(loop_.window_word(), keep != 0 ? z3::ite(any_rx, shifted + c.lit(1), shifted) : shifted);
+    return cx.bool_val(false);  // a sensor the loop does not read gives no answer
+  };
+
+  // 1. the event. A sensor's answer raises its event, the last sensor in
+  //    order winning, and it replaces every message's event. Otherwise each
+  //    event object received may be the last message (a free choice among
+  //    those that arrived); with none, the latched event (or none).
+  z3::expr sensed = c.lit(0);
+  for (std::uint32_t sensor = 0; sensor < f.sensors.size(); ++sensor) {
+    for (std::size_t e = 0; e < f.events.size(); ++e) {
+      const auto& ev = f.events[e];
+      if (ev.kind != kilobot::FsmEvent::Kind::answer || ev.sensor != sensor) continue;
+      sensed = z3::ite(answered(sensor, ev.object), c.lit(e + 1), sensed);
+    }
   }
-  for (std::size_t j = 0; j < answerables.size() && slow; ++j) {
-    set(loop_.last_answer_word(j), z3::ite(held[j], answer_word(j), x(loop_.last_answer_word(j))));
+  const auto& receivable = loop_.receivable();
+  const z3::expr last = c.var(prefix + "last");  // the index in receivable() of the last message
+  z3::expr any_event = cx.bool_val(false), last_arrived = cx.bool_val(false), message_event = c.lit(0);
+  for (std::size_t i = 0; i < receivable.size(); ++i) {
+    std::size_t event = f.events.size();
+    for (std::size_t e = 0; e < f.events.size(); ++e) {
+      if (f.events[e].kind == kilobot::FsmEvent::Kind::message && f.events[e].object == receivable[i]) event = e;
+    }
+    if (event == f.events.size()) continue;  // (every receivable object raises one)
+    any_event = any_event || in.rx[i];
+    last_arrived = last_arrived || (last == c.lit(i) && in.rx[i]);
+    message_event = z3::ite(last == c.lit(i), c.lit(event + 1), message_event);
   }
-  return st;
+  constraints.push_back(z3::implies(real && any_event, last_arrived));
+  const z3::expr event =
+      z3::ite(sensed != c.lit(0), sensed, z3::ite(any_event, message_event, f.latch ? latched : c.lit(0)));
+
+  // 2. the first transition in file order that leaves the state on the
+  //    event with all its guards holding fires
+  Outputs out{x(loop_.led_word()), x(loop_.motion_word()), cx.bool_val(false), {}};
+  for (std::size_t i = 0; i < loop_.sendable().size(); ++i) out.sent.push_back(x(loop_.sent_word(i)) == c.lit(1));
+  z3::expr next = state;
+  z3::expr earlier = cx.bool_val(false);
+  const z3::expr target = c.var(prefix + "target"), motion = c.var(prefix + "move");
+  for (const auto& t : f.transitions) {
+    z3::expr leaves = cx.bool_val(false);
+    for (std::uint32_t s : t.from) leaves = leaves || state == c.lit(s);
+    z3::expr cond = event == c.lit(t.event + 1ull) && leaves;
+    for (const auto& g : t.guards) cond = cond && answered(g.sensor, g.response);
+    const z3::expr fires = cond && !earlier;
+    earlier = earlier || cond;
+    // it enters one of its targets (a free choice among positive weights),
+    // and does that target's action with the transition's fields replacing it
+    if (t.to.size() > 1) {
+      z3::expr among = cx.bool_val(false);
+      for (const auto& v : t.to) among = among || target == c.lit(v.value);
+      constraints.push_back(z3::implies(real && fires, among));
+    }
+    for (const auto& v : t.to) {
+      const z3::expr chosen = t.to.size() > 1 ? fires && target == c.lit(v.value) : fires;
+      const kilobot::FsmAction a = kilobot::effective_action(f, t, v.value);
+      next = z3::ite(chosen, c.lit(v.value), next);
+      if (a.led) out.led = z3::ite(chosen, c.lit(static_cast<std::uint64_t>(*a.led)), out.led);
+      if (a.motion.size() == 1) {
+        out.motion = z3::ite(chosen, c.lit(a.motion[0].value), out.motion);
+      } else if (a.motion.size() > 1) {
+        z3::expr among = cx.bool_val(false);
+        for (const auto& mv : a.motion) among = among || motion == c.lit(mv.value);
+        constraints.push_back(z3::implies(real && chosen, among));
+        out.motion = z3::ite(chosen, motion, out.motion);
+      }
+      if (a.broadcast) {
+        for (std::size_t k = 0; k < loop_.sendable().size(); ++k) {
+          const bool sends = std::binary_search(a.broadcast->begin(), a.broadcast->end(),
+                                                static_cast<kilobot::FsmObject>(loop_.sendable()[k]));
+          out.sent[k] = z3::ite(chosen, cx.bool_val(sends), out.sent[k]);
+        }
+      }
+    }
+  }
+  // 3. no transition: the state stays and the outputs are kept; the event
+  //    is latched (when the latch is on) either way
+  constraints.push_back(to.own[0] == z3::ite(real, next, state));
+  constraints.push_back(to.own[1] == z3::ite(real, f.latch ? event : c.lit(0), latched));
+  return out;
 }
 
 namespace {
@@ -348,11 +513,12 @@ z3::expr RobotSymbolic::quiet(const Sym& s) const {
   const std::string prefix = fmt::format("quiet{}_", quiet_checks_++);
   const Sym to = fresh(prefix + "to_");
   z3::expr_vector c(cx);
-  Incoming none{std::vector<z3::expr>(enc_.model().objects().size(), counts().lit(0)), cx.bool_val(false),
+  Incoming none{std::vector<z3::expr>(loop_.object_names().size(), counts().lit(0)), cx.bool_val(false),
                 std::nullopt};
   tick(s, to, prefix, c, cx.bool_val(true), &none, true);
-  // what the robot has or shows: its configuration, LED, motors, halted flag and message
-  z3::expr same = enc_.equal(s.colony, to.colony);
+  // what the robot has or shows: its configuration (or the FSM's state and
+  // event), LED, motors, halted flag and message
+  z3::expr same = enc_ ? enc_->equal(s.colony, to.colony) : s.own[0] == to.own[0] && s.own[1] == to.own[1];
   const auto word_same = [&](std::uint32_t w) { same = same && to.extra[extra_index(w)] == s.extra[extra_index(w)]; };
   word_same(loop_.led_word());
   word_same(loop_.motion_word());
@@ -364,6 +530,7 @@ z3::expr RobotSymbolic::quiet(const Sym& s) const {
   std::unordered_set<unsigned> state_ids;
   for (const auto& v : s.vars) state_ids.insert(v.id());
   for (const auto& e : s.extra) state_ids.insert(e.id());
+  for (const auto& e : s.own) state_ids.insert(e.id());
   std::unordered_set<unsigned> defined;
   z3::expr_vector vars(cx), terms(cx), rest(cx);
   for (unsigned i = 0; i < c.size(); ++i) {
@@ -419,7 +586,16 @@ std::optional<z3::expr> RobotSymbolic::atom(const explorer::Expr& e, const Sym& 
     }
     return sum;
   }
-  return colony_atom(enc_, e, s.colony, d);
+  if (enc_) return colony_atom(*enc_, e, s.colony, d);
+  if (e.op == Op::name && (e.text == "state" || e.text == "event")) return c.term(s.own[e.text == "state" ? 0 : 1]);
+  if (d) {
+    d->error("property-unknown-name", e.range,
+             fmt::format("unknown {} '{}': an FSM robot knows state and event (compared with their names), "
+                         "led, motion, quiet, recv[X] and sent[X]",
+                         e.op == Op::count ? "count" : "name",
+                         e.op == Op::count ? fmt::format("{}[{}]", e.text, e.pattern) : e.text));
+  }
+  return std::nullopt;
 }
 
 std::optional<std::int64_t> RobotSymbolic::symbol(const explorer::Expr& term, std::string_view name) const {
@@ -434,69 +610,28 @@ std::optional<std::int64_t> RobotSymbolic::symbol(const explorer::Expr& term, st
       if (kilobot::to_string(v) == name) return static_cast<std::int64_t>(v);
     }
   }
+  if (!loop_.is_fsm()) return std::nullopt;
+  const kilobot::Fsm& f = loop_.fsm();
+  if (term.text == "state") {
+    if (auto i = f.find_state(name)) return static_cast<std::int64_t>(*i);
+  }
+  if (term.text == "event") {
+    if (name == "none") return 0;
+    if (auto i = f.find_event(name)) return static_cast<std::int64_t>(*i) + 1;
+  }
   return std::nullopt;
 }
 
 
-Trace RobotSymbolic::decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
-                            std::size_t last) const {
-  Trace t;
-  t.robot_states.push_back(words(m, states[0]));
-  for (std::size_t i = 1; i <= last; ++i) {
-    if (!m.eval(steps[i - 1].real, true).is_true()) {
-      t.terminal = true;
-      break;
-    }
-    t.robot_states.push_back(words(m, states[i]));
-  }
-  if (!t.terminal && m.eval(terminal(states[t.robot_states.size() - 1]), true).is_true()) t.terminal = true;
-  return t;
-}
-
 void RobotSymbolic::replay(Trace& trace) const {
-  const auto& m = enc_.model();
-  const bool bv = counts().bv();
   std::vector<bool> count_word(loop_.word_count(), false);
-  for (model::EnvId env = 0; env < m.environment_count(); ++env) {
-    for (ObjectId o = 0; o < m.objects().size(); ++o) count_word[m.env_word(env, o)] = true;
-  }
-  if (trace.robot_states.empty() || trace.robot_states.front() != loop_.initial()) {
-    throw InternalError("the robot trace found by Z3 does not start in the loop's initial state");
-  }
-  trace.ticks.clear();
-  for (std::size_t i = 0; i + 1 < trace.robot_states.size(); ++i) {
-    const auto& from = trace.robot_states[i];
-    auto& claimed = trace.robot_states[i + 1];
-    if (loop_.expand(from) != model::StepStatus::finished) {
-      throw InternalError(fmt::format("tick {} of the robot trace found by Z3 starts in a state with no successor: {}",
-                                      i + 1, loop_.state_text(from)));
-    }
-    bool found = false;
-    for (std::size_t k = 0; k < loop_.successor_count() && !found; ++k) {
-      const auto s = loop_.successor(k);
-      bool same = s.size() == claimed.size();
-      for (std::size_t w = 0; same && w < s.size(); ++w) {
-        same = s[w] == claimed[w] || (bv && count_word[w] && (s[w] & 0xffu) == claimed[w]);
-      }
-      if (!same) continue;
-      found = true;
-      claimed.assign(s.begin(), s.end());
-      trace.ticks.push_back(loop_.successor_record(k));
-    }
-    if (!found) {
-      throw InternalError(fmt::format("tick {} of the robot trace found by Z3 leads to {}, which is no successor of {}",
-                                      i + 1, loop_.state_text(claimed), loop_.state_text(from)));
+  if (enc_) {
+    const auto& m = enc_->model();
+    for (model::EnvId env = 0; env < m.environment_count(); ++env) {
+      for (ObjectId o = 0; o < m.objects().size(); ++o) count_word[m.env_word(env, o)] = true;
     }
   }
-  if (trace.terminal) {
-    const auto& last = trace.robot_states.back();
-    bool wrapped = false;
-    for (std::size_t w = 0; w < last.size(); ++w) wrapped = wrapped || (count_word[w] && last[w] > 255);
-    if (!wrapped && loop_.expand(last) == model::StepStatus::finished) {
-      throw InternalError("the robot trace found by Z3 ends in " + loop_.state_text(last) +
-                          " as a terminal state, but the loop steps from it");
-    }
-  }
+  replay_words(loop_, trace, count_word, counts().bv(), "robot", trace.ticks);
 }
 
 }  // namespace xpmc::smt::detail

@@ -59,6 +59,7 @@ std::uint32_t links_base(const SwarmLoop& swarm) {
 Arrivals swarm_arrivals(const SwarmLoop& swarm, std::size_t follower) {
   const RobotLoop& loop = swarm.loop(follower);
   Arrivals a;
+  if (loop.is_fsm()) return a;
   for (const auto& i : loop.injections()) {
     if (i.agent != kilobot::Injection::kMessage) a.agent_objects.emplace_back(i.agent, i.object);
   }
@@ -89,9 +90,10 @@ std::optional<std::string> swarm_unsupported(const SwarmLoop& swarm, Theory theo
   return std::nullopt;
 }
 
-SwarmSymbolic::SwarmSymbolic(const std::vector<const Encoding*>& encodings, SwarmLoop& swarm)
-    : Symbolic(*encodings.at(0)), swarm_(swarm) {
-  for (std::size_t k = 0; k < swarm.follower_count(); ++k) parts_.emplace_back(*encodings.at(k), swarm.loop(k));
+SwarmSymbolic::SwarmSymbolic(z3::context& ctx, Theory theory, const std::vector<const Encoding*>& encodings,
+                             SwarmLoop& swarm)
+    : Symbolic(ctx, theory), swarm_(swarm) {
+  for (std::size_t k = 0; k < swarm.follower_count(); ++k) parts_.emplace_back(ctx, theory, encodings.at(k), swarm.loop(k));
 }
 
 Sym SwarmSymbolic::fresh(const std::string& prefix) const {
@@ -200,6 +202,7 @@ std::string SwarmSymbolic::count_past_255(const Trace& t) const {
   if (t.robot_states.empty()) return {};
   const auto& last = t.robot_states.back();
   for (std::size_t k = 0; k < parts_.size(); ++k) {
+    if (swarm_.loop(k).is_fsm()) continue;
     const auto part = std::span<const std::uint32_t>(last).subspan(swarm_.offset(k), swarm_.loop(k).word_count());
     auto where = count_past(swarm_.loop(k).model(), part);
     if (!where.empty()) return fmt::format("robot {}: {}", swarm_.robot_of(k), where);
@@ -243,7 +246,7 @@ Step SwarmSymbolic::step(const Sym& from, const Sym& to, const std::string& pref
   // per follower what arrives; in a slow environment, whether it is quiet (once)
   std::vector<RobotSymbolic::Incoming> incoming;
   for (std::size_t k = 0; k < parts_.size(); ++k) {
-    const auto objects = swarm_.loop(k).model().objects().size();
+    const auto objects = swarm_.loop(k).object_names().size();
     std::optional<z3::expr> calm;
     if (swarm_.loop(k).scenario().slow) calm = parts_[k].quiet(from.parts[k]);
     incoming.push_back({std::vector<z3::expr>(objects, c.lit(0)), cx.bool_val(false), calm});
@@ -368,70 +371,22 @@ std::optional<std::int64_t> SwarmSymbolic::symbol(const explorer::Expr& term, st
   if (!n) return std::nullopt;
   explorer::Expr inner = term;
   inner.text = n->rest;
-  return parts_.front().symbol(inner, name);
-}
-
-Trace SwarmSymbolic::decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
-                            std::size_t last) const {
-  Trace t;
-  t.robot_states.push_back(words(m, states[0]));
-  for (std::size_t i = 1; i <= last; ++i) {
-    if (!m.eval(steps[i - 1].real, true).is_true()) {
-      t.terminal = true;
-      break;
-    }
-    t.robot_states.push_back(words(m, states[i]));
-  }
-  if (!t.terminal && m.eval(terminal(states[t.robot_states.size() - 1]), true).is_true()) t.terminal = true;
-  return t;
+  // the named follower's symbols (an FSM's states and events are its own);
+  // a leader's led and motion have the common ones
+  const auto f = swarm_.follower_of(n->robot);
+  return parts_.at(f >= 0 ? static_cast<std::size_t>(f) : 0).symbol(inner, name);
 }
 
 void SwarmSymbolic::replay(Trace& trace) const {
-  const bool bv = counts().bv();
   std::vector<bool> count_word(swarm_.word_count(), false);
   for (std::size_t k = 0; k < parts_.size(); ++k) {
+    if (swarm_.loop(k).is_fsm()) continue;
     const auto& m = swarm_.loop(k).model();
     for (model::EnvId env = 0; env < m.environment_count(); ++env) {
       for (ObjectId o = 0; o < m.objects().size(); ++o) count_word[swarm_.offset(k) + m.env_word(env, o)] = true;
     }
   }
-  if (trace.robot_states.empty() || trace.robot_states.front() != swarm_.initial()) {
-    throw InternalError("the swarm trace found by Z3 does not start in the swarm's initial state");
-  }
-  trace.swarm_ticks.clear();
-  for (std::size_t i = 0; i + 1 < trace.robot_states.size(); ++i) {
-    const auto& from = trace.robot_states[i];
-    auto& claimed = trace.robot_states[i + 1];
-    if (swarm_.expand(from) != model::StepStatus::finished) {
-      throw InternalError(fmt::format("tick {} of the swarm trace found by Z3 starts in a state with no successor:\n{}",
-                                      i + 1, swarm_.state_text(from)));
-    }
-    bool found = false;
-    for (std::size_t k = 0; k < swarm_.successor_count() && !found; ++k) {
-      const auto s = swarm_.successor(k);
-      bool same = s.size() == claimed.size();
-      for (std::size_t w = 0; same && w < s.size(); ++w) {
-        same = s[w] == claimed[w] || (bv && count_word[w] && (s[w] & 0xffu) == claimed[w]);
-      }
-      if (!same) continue;
-      found = true;
-      claimed.assign(s.begin(), s.end());
-      trace.swarm_ticks.push_back(swarm_.successor_record(k));
-    }
-    if (!found) {
-      throw InternalError(fmt::format("tick {} of the swarm trace found by Z3 leads to\n{}\nwhich is no successor of\n{}",
-                                      i + 1, swarm_.state_text(claimed), swarm_.state_text(from)));
-    }
-  }
-  if (trace.terminal) {
-    const auto& last = trace.robot_states.back();
-    bool wrapped = false;
-    for (std::size_t w = 0; w < last.size(); ++w) wrapped = wrapped || (count_word[w] && last[w] > 255);
-    if (!wrapped && swarm_.expand(last) == model::StepStatus::finished) {
-      throw InternalError("the swarm trace found by Z3 ends in\n" + swarm_.state_text(last) +
-                          "\nas a terminal state, but the swarm steps from it");
-    }
-  }
+  replay_words(swarm_, trace, count_word, counts().bv(), "swarm", trace.swarm_ticks);
 }
 
 }  // namespace xpmc::smt::detail

@@ -34,7 +34,22 @@ std::string count_past(const model::CompiledModel& m, std::span<const std::uint3
   return {};
 }
 
-std::string Symbolic::count_past_255(const Trace& t) const {
+Trace Symbolic::decode_words(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
+                             std::size_t last) const {
+  Trace t;
+  t.robot_states.push_back(words(m, states[0]));
+  for (std::size_t i = 1; i <= last; ++i) {
+    if (!m.eval(steps[i - 1].real, true).is_true()) {
+      t.terminal = true;
+      break;
+    }
+    t.robot_states.push_back(words(m, states[i]));
+  }
+  if (!t.terminal && m.eval(terminal(states[t.robot_states.size() - 1]), true).is_true()) t.terminal = true;
+  return t;
+}
+
+std::string ColonySymbolic::count_past_255(const Trace& t) const {
   return t.configurations.empty() ? std::string() : count_past(enc_.model(), t.configurations.back().words);
 }
 

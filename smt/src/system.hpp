@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include <fmt/format.h>
 #include <z3++.h>
 
 #include "encoding.hpp"
@@ -24,8 +25,9 @@
 namespace xpmc::smt::detail {
 
 struct Sym {
-  State colony;                  // the controller's configuration
-  std::vector<z3::expr> extra;   // a robot: its loop's words past the colony's, in RobotLoop's layout (count sort)
+  State colony;                  // the colony's configuration (a robot running an FSM: none)
+  std::vector<z3::expr> own;     // a robot running an FSM: its state and latched event plus one (count sort)
+  std::vector<z3::expr> extra;   // a robot: its loop's words past the controller's, in RobotLoop's layout (count sort)
   z3::expr stopped;              // a robot: the colony halted, the robot stopped for good
   std::vector<Sym> parts;        // a swarm of robots: each follower's state (extra: the links' words)
   std::vector<z3::expr> vars;    // every variable of the state
@@ -41,11 +43,10 @@ struct Step {
 
 class Symbolic {
  public:
-  explicit Symbolic(const Encoding& enc) : enc_(enc) {}
+  Symbolic(z3::context& ctx, Theory theory) : ctx_(ctx), counts_(ctx, theory) {}
   virtual ~Symbolic() = default;
-  const Encoding& enc() const noexcept { return enc_; }
-  z3::context& ctx() const noexcept { return enc_.ctx(); }
-  const Counts& counts() const noexcept { return enc_.counts(); }
+  z3::context& ctx() const noexcept { return ctx_; }
+  const Counts& counts() const noexcept { return counts_; }
 
   virtual Sym fresh(const std::string& prefix) const = 0;
   virtual z3::expr initial(const Sym& s) const = 0;
@@ -57,15 +58,15 @@ class Symbolic {
   virtual z3::expr terminal(const Sym& s) const = 0;
   virtual z3::expr error(const Sym& s) const { return s.colony.error; }
   virtual z3::expr wrapped(const Sym& s) const { return s.colony.wrapped; }
-  /// Some environment count is above `limit`.
-  virtual z3::expr count_above(const Sym& s, std::uint64_t limit) const { return enc_.count_above(s.colony, limit); }
+  /// Some environment count is above `limit` (a system without counts: never).
+  virtual z3::expr count_above(const Sym&, std::uint64_t) const { return ctx_.bool_val(false); }
   /// A bound on how fast counts grow (Encoding::max_growth), and the
   /// largest count at the start: no count passes L within fewer steps.
-  virtual std::uint64_t max_growth() const { return enc_.max_growth(); }
-  virtual std::uint64_t max_initial_count() const { return enc_.max_initial_count(); }
+  virtual std::uint64_t max_growth() const { return 0; }
+  virtual std::uint64_t max_initial_count() const { return 0; }
   /// Where the last state of `t` holds a count past 255 ("the count of x
   /// in the env of colony c reaches 256"), or empty.
-  virtual std::string count_past_255(const Trace& t) const;
+  virtual std::string count_past_255(const Trace&) const { return {}; }
   z3::expr equal(const Sym& a, const Sym& b) const;
 
   virtual Step step(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints) const = 0;
@@ -90,45 +91,65 @@ class Symbolic {
   virtual void replay(Trace& trace) const = 0;
 
  protected:
-  const Encoding& enc_;
+  /// A robot's or a swarm's path as loop states (Trace::robot_states).
+  Trace decode_words(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
+                     std::size_t last) const;
+
+ private:
+  z3::context& ctx_;
+  Counts counts_;
 };
 
 class ColonySymbolic final : public Symbolic {
  public:
-  using Symbolic::Symbolic;
+  explicit ColonySymbolic(const Encoding& enc) : Symbolic(enc.ctx(), enc.counts().theory()), enc_(enc) {}
   Sym fresh(const std::string& prefix) const override;
   z3::expr initial(const Sym& s) const override { return enc_.is(s.colony, enc_.model().initial()); }
   z3::expr well_formed(const Sym& s) const override { return enc_.well_formed(s.colony); }
   z3::expr halted(const Sym& s) const override { return enc_.halted(s.colony); }
   z3::expr terminal(const Sym& s) const override { return enc_.terminal(s.colony); }
+  z3::expr count_above(const Sym& s, std::uint64_t limit) const override { return enc_.count_above(s.colony, limit); }
+  std::uint64_t max_growth() const override { return enc_.max_growth(); }
+  std::uint64_t max_initial_count() const override { return enc_.max_initial_count(); }
+  std::string count_past_255(const Trace& t) const override;
   Step step(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints) const override;
   std::optional<z3::expr> atom(const explorer::Expr& e, const Sym& s, model::Diagnostics* d) const override;
   Trace decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
                std::size_t last) const override;
   void replay(Trace& trace) const override;
+
+ private:
+  const Encoding& enc_;
 };
 
-/// A robot running the colony in its control loop (semantics.md section 7):
-/// free inputs within the scenario (message sets, sensor answers, a fixed
-/// sequence, a rate limit). A slow environment, FSMs and swarms are not
-/// encoded (robot_unsupported says so).
+/// A robot running its controller in its control loop (semantics.md
+/// section 7): a colony (`enc`, built with loop_arrivals or swarm_arrivals)
+/// or an FSM (no encoding: semantics.md section 8, docs/fsm.md). Inputs are
+/// free within the scenario (message sets, sensor answers, a fixed
+/// sequence, a rate limit, a slow environment), or what a swarm's links
+/// bring.
 class RobotSymbolic final : public Symbolic {
  public:
   /// What a swarm's links bring into the robot in one tick: per object of
-  /// its model, how many messages carrying it count (count sort), and
+  /// its controller, how many messages carrying it count (count sort), and
   /// whether anything arrived at all.
   struct Incoming {
     std::vector<z3::expr> added;
     z3::expr any;
     std::optional<z3::expr> calm;  // a slow environment: the robot is quiet (computed once by the swarm)
   };
-  RobotSymbolic(const Encoding& enc, kilobot::RobotLoop& loop);
+  /// `enc` is null exactly when the loop runs an FSM.
+  RobotSymbolic(z3::context& ctx, Theory theory, const Encoding* enc, kilobot::RobotLoop& loop);
   const kilobot::RobotLoop& loop() const noexcept { return loop_; }
   Sym fresh(const std::string& prefix) const override;
   z3::expr initial(const Sym& s) const override;
   z3::expr well_formed(const Sym& s) const override;
   z3::expr halted(const Sym& s) const override { return s.stopped && !s.colony.error && !s.colony.wrapped; }
   z3::expr terminal(const Sym& s) const override { return s.stopped || s.colony.error || s.colony.wrapped; }
+  z3::expr count_above(const Sym& s, std::uint64_t limit) const override;
+  std::uint64_t max_growth() const override { return enc_ ? enc_->max_growth() : 0; }
+  std::uint64_t max_initial_count() const override { return enc_ ? enc_->max_initial_count() : 0; }
+  std::string count_past_255(const Trace& t) const override;
   Step step(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints) const override {
     return tick(from, to, prefix, constraints, !terminal(from), nullptr);
   }
@@ -137,7 +158,7 @@ class RobotSymbolic final : public Symbolic {
   Step tick(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints,
             const z3::expr& real, const Incoming* incoming, bool quiet_check = false) const;
   /// RobotLoop::quiet: a tick without messages, with any answers, changes
-  /// nothing the robot has or shows, whatever the colony chooses. A
+  /// nothing the robot has or shows, whatever the controller chooses. A
   /// universal formula over the tick's variables (a stopped robot is quiet,
   /// one in error is not).
   z3::expr quiet(const Sym& s) const;
@@ -146,16 +167,36 @@ class RobotSymbolic final : public Symbolic {
   z3::expr window_allows(const Sym& s) const;
   z3::expr is_words(const Sym& s, const std::vector<std::uint32_t>& words) const override;
   std::vector<std::uint32_t> words(const z3::model& m, const Sym& s) const override;
-  std::string count_past_255(const Trace& t) const override;
   std::optional<z3::expr> atom(const explorer::Expr& e, const Sym& s, model::Diagnostics* d) const override;
   std::optional<std::int64_t> symbol(const explorer::Expr& term, std::string_view name) const override;
   Trace decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
-               std::size_t last) const override;
+               std::size_t last) const override {
+    return decode_words(m, states, steps, last);
+  }
   void replay(Trace& trace) const override;
 
  private:
+  // The tick's inputs: per receivable object whether it arrived, whether
+  // anything did, and per answerable request whether it is held and its
+  // answer (an index among its responses).
+  struct Inputs {
+    std::vector<z3::expr> rx;
+    z3::expr any;
+    std::vector<z3::expr> held, answer;
+  };
+  // What the controller does with them: the loop's outputs after the tick.
+  struct Outputs {
+    z3::expr led, motion, stopped;
+    std::vector<z3::expr> sent;
+  };
+  z3::expr answer_is(const Inputs& in, std::size_t answerable, model::ObjectId response) const;
+  Outputs colony_tick(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints,
+                      const z3::expr& real, const Incoming* incoming, const Inputs& in, Step& st) const;
+  Outputs fsm_tick(const Sym& from, const Sym& to, const std::string& prefix, z3::expr_vector& constraints,
+                   const z3::expr& real, const Inputs& in) const;
   std::uint32_t extra_index(std::uint32_t word) const { return word - loop_.controller_words(); }
   z3::expr bit(const z3::expr& b) const { return z3::ite(b, counts().lit(1), counts().lit(0)); }
+  const Encoding* enc_;
   kilobot::RobotLoop& loop_;
   mutable std::uint64_t quiet_checks_ = 0;  // names the variables of each quiet formula
 };
@@ -167,8 +208,10 @@ class RobotSymbolic final : public Symbolic {
 /// error (or wrapped).
 class SwarmSymbolic final : public Symbolic {
  public:
-  /// `encodings[k]` is follower k's, built with swarm_arrivals(swarm, k).
-  SwarmSymbolic(const std::vector<const Encoding*>& encodings, kilobot::SwarmLoop& swarm);
+  /// `encodings[k]` is follower k's, built with swarm_arrivals(swarm, k)
+  /// (null for a follower running an FSM).
+  SwarmSymbolic(z3::context& ctx, Theory theory, const std::vector<const Encoding*>& encodings,
+                kilobot::SwarmLoop& swarm);
   Sym fresh(const std::string& prefix) const override;
   z3::expr initial(const Sym& s) const override;
   z3::expr well_formed(const Sym& s) const override;
@@ -186,7 +229,9 @@ class SwarmSymbolic final : public Symbolic {
   std::optional<z3::expr> atom(const explorer::Expr& e, const Sym& s, model::Diagnostics* d) const override;
   std::optional<std::int64_t> symbol(const explorer::Expr& term, std::string_view name) const override;
   Trace decode(const z3::model& m, const std::vector<Sym>& states, const std::vector<Step>& steps,
-               std::size_t last) const override;
+               std::size_t last) const override {
+    return decode_words(m, states, steps, last);
+  }
   void replay(Trace& trace) const override;
 
  private:
@@ -204,6 +249,56 @@ class SwarmSymbolic final : public Symbolic {
   kilobot::SwarmLoop& swarm_;
   std::vector<RobotSymbolic> parts_;
 };
+
+/// Replays a decoded path of loop states (Trace::robot_states) through
+/// `loop`, a kilobot::RobotLoop or SwarmLoop: it must start in the loop's
+/// initial state, each state must be one of the loop's successors of the
+/// one before (words where `count_word` is set compared mod 256 under
+/// bit-vectors, and then replaced by the loop's), and a terminal end must
+/// have no successor unless a count wrapped. The successors' records go to
+/// `records`. Throws InternalError, naming `what` ("robot", "swarm").
+template <class Loop, class Record>
+void replay_words(Loop& loop, Trace& trace, const std::vector<bool>& count_word, bool bv, std::string_view what,
+                  std::vector<Record>& records) {
+  if (trace.robot_states.empty() || trace.robot_states.front() != loop.initial()) {
+    throw InternalError(fmt::format("the {} trace found by Z3 does not start in the initial state", what));
+  }
+  records.clear();
+  for (std::size_t i = 0; i + 1 < trace.robot_states.size(); ++i) {
+    const auto& from = trace.robot_states[i];
+    auto& claimed = trace.robot_states[i + 1];
+    if (loop.expand(from) != model::StepStatus::finished) {
+      throw InternalError(fmt::format("tick {} of the {} trace found by Z3 starts in a state with no successor:\n{}",
+                                      i + 1, what, loop.state_text(from)));
+    }
+    bool found = false;
+    for (std::size_t k = 0; k < loop.successor_count() && !found; ++k) {
+      const auto s = loop.successor(k);
+      bool same = s.size() == claimed.size();
+      for (std::size_t w = 0; same && w < s.size(); ++w) {
+        same = s[w] == claimed[w] || (bv && count_word[w] && (s[w] & 0xffu) == claimed[w]);
+      }
+      if (!same) continue;
+      found = true;
+      claimed.assign(s.begin(), s.end());
+      records.push_back(loop.successor_record(k));
+    }
+    if (!found) {
+      throw InternalError(fmt::format("tick {} of the {} trace found by Z3 leads to\n{}\nwhich is no successor of\n{}",
+                                      i + 1, what, loop.state_text(claimed), loop.state_text(from)));
+    }
+  }
+  if (trace.terminal) {
+    const auto& last = trace.robot_states.back();
+    bool wrapped = false;
+    for (std::size_t w = 0; w < last.size(); ++w) wrapped = wrapped || (count_word[w] && last[w] > 255);
+    if (!wrapped && loop.expand(last) == model::StepStatus::finished) {
+      throw InternalError(fmt::format("the {} trace found by Z3 ends in\n{}\nas a terminal state, but the {} steps "
+                                      "from it",
+                                      what, loop.state_text(last), what));
+    }
+  }
+}
 
 /// "the count of x in the env of colony c reaches 256" when `words` (a
 /// configuration's, then maybe a loop's) hold an environment count past

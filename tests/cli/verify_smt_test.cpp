@@ -136,7 +136,7 @@ TEST(VerifySmt, BitVectorsFindTheWrapOfAGrowingCount) {
       << r.out;
 }
 
-TEST(VerifySmt, ChecksTheRobotsLoopAndLeavesFsmsToTheExplorer) {
+TEST(VerifySmt, ChecksTheRobotsLoopWithAColonyOrAnFsm) {
   const auto dir = temp_dir("smt_robot");
   VerifyOptions o;
   o.file = (xpmc::testing::source_dir() / "examples" / "segregation.lulu").string();
@@ -158,18 +158,32 @@ TEST(VerifySmt, ChecksTheRobotsLoopAndLeavesFsmsToTheExplorer) {
     ++traces;
   }
   EXPECT_EQ(traces, 2u);  // the witness of reachable, the counterexample of the invariant
-  // an FSM: refused by the SMT engine, the explorer's alone under both
+  // an FSM: its traces replay through the FSM's own loop
   o = VerifyOptions{};
   o.file = "fsm:segregation";
   o.engine = "smt";
-  o.properties = {"no_error"};
+  o.depth = 4;
+  o.properties = {"deadlock_free", "reachable state == WHITE_MOVE_RAND", "never_white: invariant led != white"};
+  o.trace_dir = (dir / "fsm_traces").string();
   r = verify(o);
-  EXPECT_EQ(r.code, xpmc::cli::kExitBadInput) << r.out << r.err;
-  EXPECT_TRUE(contains(r.err, "not an FSM")) << r.err;
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "smt: encoded the robot's loop")) << r.out;
+  EXPECT_TRUE(contains(r.out, "a configuration where it fails is reachable in 2 steps")) << r.out;
+  traces = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.trace_dir)) {
+    const auto rr = replay(o.file, entry.path().string());
+    EXPECT_EQ(rr.code, xpmc::cli::kExitHolds) << entry.path() << rr.out << rr.err;
+    ++traces;
+  }
+  EXPECT_EQ(traces, 2u);  // the witness of reachable, the counterexample of never_white
+  // both engines on it, the SMT engine deciding
   o.engine = "both";
+  o.trace_dir.clear();
+  o.induction = true;
   r = verify(o);
-  EXPECT_EQ(r.code, xpmc::cli::kExitHolds) << r.out << r.err;
-  EXPECT_TRUE(contains(r.out, "smt: not run here")) << r.out;
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
+  EXPECT_FALSE(contains(r.out, "smt: not run here")) << r.out;
+  EXPECT_TRUE(contains(r.out, "smt: holds: proved by")) << r.out;
 }
 
 TEST(VerifySmt, ChecksASwarmOfRobotsAndItsTracesReplay) {
@@ -221,6 +235,11 @@ TEST(VerifySmt, BothEnginesAgreeOnEveryExampleFile) {
       {(examples / "light_follower.lulu").string(), (examples / "light_follower.props").string()},
       {(xpmc::testing::corpus_dir() / "lulu_kilobot_c__test_disperse.lulu").string(),
        (examples / "dispersion.props").string()},
+      {"fsm:segregation", (examples / "segregation_fsm.props").string()},
+      {(examples / "fsm" / "dispersion.toml").string(),
+       write(dir, "fsm_dispersion.props",
+             "deadlock_free;\ninvariant state == WHITE_STOP -> led == white && motion == stop;\n"
+             "reachable state == BLUE_RIGHT;\nlatency motion != stop ~> motion == stop <= 2;\n")},
   };
   for (const auto& [model, props] : files) {
     VerifyOptions o;
@@ -232,6 +251,9 @@ TEST(VerifySmt, BothEnginesAgreeOnEveryExampleFile) {
     EXPECT_NE(r.code, xpmc::cli::kExitInternal) << model << r.out << r.err;
     EXPECT_NE(r.code, xpmc::cli::kExitBadInput) << model << r.out << r.err;
     EXPECT_FALSE(contains(r.err, "internal error")) << model << r.err;
+    if (model.starts_with("fsm:") || model.ends_with(".toml")) {  // FSMs are encoded too, in every scenario
+      EXPECT_FALSE(contains(r.out, "smt: not run here")) << model << r.out;
+    }
   }
 }
 

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "../../bench/workload.hpp"
+#include "small_models.hpp"
 #include "xpmc/kilobot_abstraction/swarm.hpp"
 
 namespace {
@@ -21,87 +22,13 @@ using xpmc::model::Mode;
 using xpmc::model::SourceFile;
 using xpmc::model::StepStatus;
 using Words = std::vector<std::uint32_t>;
-
-// r takes an R whenever one is in in_global_env, dropping the R it holds in
-// the same step (the only program whose left sides fit {e, e} is the
-// first, {e, R} the second). A message heard in a tick is taken in that
-// tick, so the robot has two states: A (r holds {e, e}, nothing arrived)
-// and B (r holds {e, R}, R arrived), whatever came before.
-constexpr const char* kReceiver = R"(pswarm = {
-    global_env = {};
-    in_global_env = {};
-    out_global_env = {};
-    C = {c};
-    c = {
-        A = {R};
-        e = e;
-        f = f;
-        n = 2;
-        env = {};
-        B = {r};
-        r = ({e, e}; < e<I=>R / e->e, e->e >, < e<I=>R / e->e, R->e >);
-    };
-}
-)";
-
-// The same receiver with a motion agent that alternates m_0 -> m_S -> m_0:
-// the motors run straight after odd ticks and stop after even ones.
-constexpr const char* kMover = R"(pswarm = {
-    global_env = {};
-    in_global_env = {};
-    out_global_env = {};
-    C = {c};
-    c = {
-        A = {R, m_0, m_S};
-        e = e;
-        f = f;
-        n = 2;
-        env = {};
-        B = {r, motion};
-        r = ({e, e}; < e<I=>R / e->e, e->e >, < e<I=>R / e->e, R->e >);
-        motion = ({m_0, e}; < m_0->m_S, e->e >, < m_S->m_0, e->e >);
-    };
-}
-)";
-
-// Receives R (an <I=> rule names it) but never takes it: what arrives
-// stays in in_global_env. Z is never held, so that program never runs.
-constexpr const char* kHoarder = R"(pswarm = {
-    global_env = {};
-    in_global_env = {};
-    out_global_env = {};
-    C = {c};
-    c = {
-        A = {R, Z};
-        e = e;
-        f = f;
-        n = 2;
-        env = {};
-        B = {r};
-        r = ({e, e}; < e->e, e->e >, < Z<I=>R, e->e >);
-    };
-}
-)";
-
-// A follower that broadcasts R: tick 1 puts R and END into
-// out_global_env (S1), tick 2 sends R and empties it (S2), then it idles,
-// sending R again for ever.
-constexpr const char* kBeacon = R"(pswarm = {
-    global_env = {};
-    in_global_env = {};
-    out_global_env = {};
-    C = {c};
-    c = {
-        A = {R, END};
-        e = e;
-        f = f;
-        n = 2;
-        env = {};
-        B = {command};
-        command = ({R, END}; < R<=O>e, END<=O>e >, < e->e, e->e >);
-    };
-}
-)";
+// the small followers, counted by hand in small_models.hpp's comments
+using xpmc::testing::kBeacon;
+using xpmc::testing::kFollower;
+using xpmc::testing::kHoarder;
+using xpmc::testing::kLeaderR;
+using xpmc::testing::kMover;
+using xpmc::testing::kReceiver;
 
 // Halts in its second tick: a -> b, and b has no program.
 constexpr const char* kHalter = R"(pi = {
@@ -214,9 +141,6 @@ std::uint32_t in_env(const kb::SwarmLoop& swarm, const Words& state, std::size_t
   const auto& m = swarm.loop(k).model();
   return swarm.robot_state(state, k)[m.env_word(m.in_global_env(), *m.find_object(object))];
 }
-
-constexpr const char* kLeaderR = "[[robot]]\nrole = \"leader\"\nsends = [\"R\"]\nled = \"blue\"\n";
-constexpr const char* kFollower = "[[robot]]\nrole = \"follower\"\n";
 
 TEST(Swarm, OneLeaderOneFollowerHearingSometimes) {
   auto s = make({kReceiver}, std::string("links = [[0, 1]]\n") + kLeaderR + kFollower);

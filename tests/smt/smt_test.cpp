@@ -537,6 +537,20 @@ std::vector<Case> cases() {
   };
 }
 
+// An FSM file's text, or a built-in's name after "#fsm\n".
+constexpr std::string_view kFsm = "#fsm\n";
+std::string fsm_text(std::string_view text) { return std::string(kFsm) + std::string(text); }
+
+xpmc::kilobot::Fsm read_fsm(std::string_view text) {
+  const std::string_view body = text.starts_with(kFsm) ? text.substr(kFsm.size()) : text;
+  if (auto builtin = xpmc::kilobot::builtin_fsm(body)) return *builtin;
+  xpmc::model::Diagnostics d;
+  const xpmc::model::SourceFile file("test.toml", std::string(text));
+  auto fsm = xpmc::kilobot::parse_fsm(file, d);
+  EXPECT_TRUE(fsm) << xpmc::model::render(d, file);
+  return fsm ? *fsm : xpmc::kilobot::Fsm{};
+}
+
 }  // namespace robot
 
 TEST(SmtRobot, AgreesWithTheExplorerOnTheExamplesAndTheirScenarios) {
@@ -578,14 +592,18 @@ TEST(SmtRobot, RefusesWhatItDoesNotEncode) {
   const auto& profile = xpmc::kilobot::builtin_profile();
   const auto props = xt::parse_props("no_error;\n");
   xpmc::model::Diagnostics d;
-  {  // an FSM
-    const auto fsm = xpmc::kilobot::builtin_fsm("segregation");
-    ASSERT_TRUE(fsm);
-    xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{nullptr, &*fsm}, profile, Mode::lulu, {}, d);
-    const auto why = xpmc::smt::robot_unsupported(loop);
+  {  // an FSM whose states do not fit 8 bits: integers only
+    std::string text = "initial = \"S0\"\n";
+    for (int i = 0; i < 300; ++i) text += fmt::format("[[state]]\nname = \"S{}\"\n", i);
+    const auto fsm = robot::read_fsm(text);
+    xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{nullptr, &fsm}, profile, Mode::lulu, {}, d);
+    EXPECT_FALSE(xpmc::smt::robot_unsupported(loop, Theory::integer));
+    const auto why = xpmc::smt::robot_unsupported(loop, Theory::bitvector);
     ASSERT_TRUE(why);
-    EXPECT_NE(why->find("FSM"), std::string::npos) << *why;
-    EXPECT_THROW(xpmc::smt::check_robot(loop, Mode::lulu, props.properties, {}, d), std::invalid_argument);
+    EXPECT_NE(why->find("8 bits"), std::string::npos) << *why;
+    xpmc::smt::Options o;
+    o.theory = Theory::bitvector;
+    EXPECT_THROW(xpmc::smt::check_robot(loop, Mode::lulu, props.properties, o, d), std::invalid_argument);
   }
   {  // a rate window longer than the encoding's
     auto r = xpmc::workload::load_file(xt::source_dir() / "examples" / "segregation.lulu");
@@ -665,9 +683,13 @@ kb::Scenario scenario_file(const std::string& name) {
   return file ? scenario_of(file->text()) : kb::Scenario{};
 }
 
+using robot::fsm_text;
+using robot::kFsm;
+using robot::read_fsm;
+
 struct SwarmCase {
   std::string what;
-  std::vector<std::string> followers;  // Lulu texts, one per follower
+  std::vector<std::string> followers;  // Lulu texts, or FSMs (fsm_text), one per follower
   kb::Scenario scenario;
   std::string properties;
   std::size_t tick_states;  // states at which the ticks are compared
@@ -699,6 +721,14 @@ std::vector<SwarmCase> swarm_cases() {
       "reachable robot[{g}].quiet && robot[{g}].led == red;\n";
   const auto seg_props = [&](int f, int g) {
     return fmt::format(fmt::runtime(segregation), fmt::arg("f", f), fmt::arg("g", g));
+  };
+  const auto fsm_props = [](int f, int g) {
+    return fmt::format(
+        "deadlock_free;\nreachable robot[{f}].state == RED_STOP;\ninvariant robot[{f}].led != green;\n"
+        "reachable robot[{g}].state == WHITE_MOVE_RAND;\ninvariant robot[{g}].state == INIT -> robot[{g}].sent[*] == 0;\n"
+        "latency robot[{f}].recv[R] ~> robot[{f}].led == red <= 2;\nreachable robot[{g}].quiet && robot[{g}].led == red;\n"
+        "AG (robot[{g}].recv[G] > 0 -> AF[<=2] robot[{g}].led != off);\n",
+        fmt::arg("f", f), fmt::arg("g", g));
   };
   return {
       {"1 leader, 2 followers", {xt::kReceiver, xt::kReceiver},
@@ -736,19 +766,45 @@ std::vector<SwarmCase> swarm_cases() {
        scenario_of("delivery = \"changed-only\"\nhearing = \"always\"\nlinks = [[0, 1], [1, 2]]\n" + kLeaderR +
                    kFollower + kFollower),
        seg_props(2, 1), 15, 4},
+      // FSMs: the paper's between two leaders; a colony passing red on to
+      // an FSM that also hears green; the features FSM passing its
+      // broadcast on to the unlatched one under changed-only delivery
+      {"the segregation FSM: two leaders", {fsm_text("segregation"), fsm_text("segregation")},
+       scenario_file("two_leaders.toml"), fsm_props(3, 4), 15, 5},
+      {"a colony and an FSM", {seg, fsm_text("segregation")},
+       scenario_of("links = [[0, 1], [3, 2]]\nmovable_links = [[1, 2]]\n" + kLeaderR + kFollower + kFollower +
+                   kLeaderG),
+       "no_error;\ndeadlock_free;\nreachable robot[2].state == RED_STOP;\nreachable robot[2].state == WHITE_MOVE_RAND;\n"
+       "invariant robot[2].led != blue;\ninvariant robot[1].led != green;\n"
+       "reachable robot[1].led == red && robot[2].event == RECV_RED;\nreachable robot[2].quiet && robot[2].led == green;\n"
+       "reachable robot[2].state == GREEN_STOP && robot[2].event == RECV_GREEN;\ninvariant robot[2].state == INIT;\n",
+       15, 4},
+      {"the features FSM to the unlatched one, changed-only", {fsm_text(xt::kFeaturesFsm), fsm_text(xt::kUnlatchedFsm)},
+       scenario_of("delivery = \"changed-only\"\nhearing = \"always\"\nlinks = [[0, 1], [1, 2]]\n" + kLeaderR +
+                   kFollower + kFollower),
+       "deadlock_free;\nreachable robot[2].state == RED;\ninvariant robot[2].event == none;\n"
+       "reachable robot[1].state == C && robot[2].state == IDLE;\ninvariant robot[1].state == A -> robot[1].sent[*] == 0;\n"
+       "reachable quiet;\n",
+       15, 5},
   };
 }
 
 struct BuiltSwarm {
   std::vector<std::unique_ptr<xpmc::workload::Runnable>> colonies;
-  std::vector<const CompiledModel*> models;
+  std::vector<std::unique_ptr<kb::Fsm>> fsms;
+  std::vector<kb::Controller> controllers;
 };
 
 BuiltSwarm build_swarm(const SwarmCase& c) {
   BuiltSwarm b;
   for (const auto& text : c.followers) {
+    if (text.starts_with(kFsm)) {
+      b.fsms.push_back(std::make_unique<kb::Fsm>(read_fsm(text)));
+      b.controllers.push_back({nullptr, b.fsms.back().get()});
+      continue;
+    }
     b.colonies.push_back(xpmc::workload::load_text("follower.lulu", text));
-    b.models.push_back(b.colonies.back()->compiled.get());
+    b.controllers.push_back({b.colonies.back()->compiled.get(), nullptr});
   }
   return b;
 }
@@ -773,7 +829,7 @@ TEST(SmtLoop, SwarmTicksAgreeWithTheSwarmLoop) {
     SCOPED_TRACE(c.what);
     auto b = loops::build_swarm(c);
     xpmc::model::Diagnostics d;
-    xpmc::kilobot::SwarmLoop swarm(b.models, xpmc::kilobot::builtin_profile(), Mode::lulu, c.scenario, d);
+    xpmc::kilobot::SwarmLoop swarm(b.controllers, xpmc::kilobot::builtin_profile(), Mode::lulu, c.scenario, d);
     ASSERT_FALSE(d.has_errors()) << d.all().front().message;
     ASSERT_FALSE(xpmc::smt::swarm_unsupported(swarm, Theory::bitvector));
     loops::expect_same_ticks(swarm, Mode::lulu, c.tick_states, c.what);
@@ -785,13 +841,13 @@ TEST(SmtSwarm, AgreesWithTheExplorer) {
     SCOPED_TRACE(c.what);
     auto b = loops::build_swarm(c);
     xpmc::model::Diagnostics d;
-    ex::SwarmSystem system(b.models, xpmc::kilobot::builtin_profile(), Mode::lulu, c.scenario, d);
+    ex::SwarmSystem system(b.controllers, xpmc::kilobot::builtin_profile(), Mode::lulu, c.scenario, d);
     ASSERT_FALSE(d.has_errors());
     const auto props = xt::parse_props(c.properties);
     ex::ExploreOptions eo;
     eo.max_states = 200000;
     auto explicit_checked = xt::check(system, props, eo);
-    xpmc::kilobot::SwarmLoop swarm(b.models, xpmc::kilobot::builtin_profile(), Mode::lulu, c.scenario, d);
+    xpmc::kilobot::SwarmLoop swarm(b.controllers, xpmc::kilobot::builtin_profile(), Mode::lulu, c.scenario, d);
     // quantified formulas (quiet) over bit-vectors are slow: those with integers only
     std::vector<ex::Property> without_quiet;
     std::vector<ex::PropertyResult> explicit_without_quiet;
@@ -871,4 +927,148 @@ TEST(SmtSwarm, RefusesWhatItDoesNotEncode) {
   EXPECT_NE(why->find("robot 1"), std::string::npos) << *why;
   const auto props = xt::parse_props("no_error;\n");
   EXPECT_THROW(xpmc::smt::check_swarm(swarm, Mode::lulu, props.properties, {}, d), std::invalid_argument);
+}
+
+// --- FSMs in the robot's loop ---------------------------------------------------
+
+namespace fsm {
+
+struct Case {
+  std::string what;
+  std::string fsm;       // a built-in's name or an FSM file's text
+  std::string scenario;  // a scenario's text
+  std::string properties;
+  std::uint32_t depth = 5;
+  bool bv = true;  // also with bit-vectors (quiet over them is slow)
+};
+
+std::vector<Case> cases() {
+  const std::string seg =
+      "deadlock_free;\ninvariant led == white <-> motion != stop;\n"
+      "invariant state == RED_STOP -> led == red && motion == stop && sent[R] == 1;\n"
+      "reachable state == WHITE_MOVE_RAND && sent[G] == 1;\nreachable event == RECV_BLUE && state == BLUE_STOP;\n"
+      "invariant event != none || state == INIT;\nlatency recv[R] ~> led == red <= 2;\nlatency recv[R] ~> led == red;\n"
+      "AG (recv[G] > 0 -> AF[<=2] led != off);\nAG AF led == red;\ninvariant led != green;\n";
+  const std::string seg_quiet = "reachable quiet && led == green;\ninvariant quiet -> motion == stop;\n";
+  const std::string disp = "deadlock_free;\nreachable state == RED_LEFT && motion == left;\n"
+                           "invariant state == WHITE_STOP -> led == white;\ninvariant event != none;\n"
+                           "latency motion != stop ~> motion == stop;\nAG AF state == WHITE_STOP;\n"
+                           "invariant led == off -> state == INIT;\n";
+  const std::string features =
+      "deadlock_free;\nreachable state == D && led == blue;\nreachable state == B && motion == left;\n"
+      "reachable state == C && motion == right && sent[*] == 0;\ninvariant state == A -> led == off;\n"
+      "invariant event != none;\nreachable event == CLOSE && state == A;\nlatency recv[R] ~> state != A;\n"
+      "AG AF state == A;\nreachable state == B && motion == stop;\n";
+  const std::string unlatched =
+      "deadlock_free;\ninvariant event == none;\nreachable state == BLUE && motion == right;\n"
+      "reachable state == IDLE && sent[B] == 1;\ninvariant state == RED -> motion == straight;\n"
+      "latency recv[B] ~> state == BLUE;\nreachable state == IDLE && led == blue;\n";
+  return {
+      {"segregation, free", "segregation", "", seg + seg_quiet},
+      {"segregation, only red", "segregation", "messages = [[], [\"R\"]]\n", seg + seg_quiet},
+      {"segregation, slow", "segregation", "slow = true\n", seg_quiet + "reachable led == white;\n", 4, false},
+      {"segregation, a repeated sequence", "segregation",
+       "then = \"repeat\"\n[[tick]]\nmessages = [\"R\", \"G\"]\n[[tick]]\nmessages = []\n[[tick]]\nmessages = [\"B\"]\n", seg},
+      {"segregation, a rate limit", "segregation",
+       "messages = [[], [\"G\"], [\"B\"], [\"R\", \"B\"]]\nrate = { at_most = 1, per = 3 }\n", seg},
+      {"dispersion, free", "dispersion", "", disp + "reachable quiet;\n"},
+      {"dispersion, always near", "dispersion", "[answers]\nd_all = [\"S_all\"]\n", disp},
+      {"dispersion, slow", "dispersion", "slow = true\n", disp + "reachable quiet && motion == stop;\n", 4, false},
+      {"features, free", xt::kFeaturesFsm, "", features + "reachable quiet && state == C;\n"},
+      {"features, a sequence then silence", xt::kFeaturesFsm,
+       "then = \"silent\"\n[[tick]]\nmessages = [\"R\"]\nanswers = { l = \"l_B\", d_all = \"B_all\" }\n"
+       "[[tick]]\nmessages = [\"G\", \"R\"]\n",
+       features},
+      {"features, slow", xt::kFeaturesFsm, "slow = true\n", "reachable state == D;\nreachable quiet && state == B;\n", 4,
+       false},
+      {"unlatched, free", xt::kUnlatchedFsm, "", unlatched + "reachable quiet && state == RED;\n"},
+      {"unlatched, a rate limit", xt::kUnlatchedFsm, "rate = { at_most = 2, per = 4 }\n", unlatched},
+  };
+}
+
+}  // namespace fsm
+
+TEST(SmtLoop, FsmTicksAgreeWithTheLoop) {
+  for (const auto& c : fsm::cases()) {
+    SCOPED_TRACE(c.what);
+    const auto machine = robot::read_fsm(c.fsm);
+    const auto scenario = robot::scenario_text(c.scenario);
+    xpmc::model::Diagnostics d;
+    xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{nullptr, &machine}, xpmc::kilobot::builtin_profile(),
+                                  Mode::lulu, scenario, d);
+    ASSERT_FALSE(d.has_errors()) << d.all().front().message;
+    ASSERT_FALSE(xpmc::smt::robot_unsupported(loop, Theory::bitvector));
+    loops::expect_same_ticks(loop, Mode::lulu, 40, c.what);
+  }
+}
+
+TEST(SmtFsm, AgreesWithTheExplorer) {
+  std::size_t all_violated = 0, all_held = 0;
+  for (const auto& c : fsm::cases()) {
+    SCOPED_TRACE(c.what);
+    const auto machine = robot::read_fsm(c.fsm);
+    const auto scenario = robot::scenario_text(c.scenario);
+    const xpmc::kilobot::Controller controller{nullptr, &machine};
+    const auto& profile = xpmc::kilobot::builtin_profile();
+    xpmc::model::Diagnostics d;
+    ex::RobotSystem system(controller, profile, Mode::lulu, scenario, d);
+    ASSERT_FALSE(d.has_errors());
+    const auto props = xt::parse_props(c.properties);
+    auto explicit_checked = xt::check(system, props);
+    xpmc::kilobot::RobotLoop loop(controller, profile, Mode::lulu, scenario, d);
+    for (Theory theory : {Theory::integer, Theory::bitvector}) {
+      if (theory == Theory::bitvector && !c.bv) continue;
+      xpmc::smt::Options o;
+      o.depth = c.depth;
+      o.theory = theory;
+      o.induction = true;  // the invariants that hold, proved
+      auto report = xpmc::smt::check_robot(loop, Mode::lulu, props.properties, o, d);
+      ASSERT_TRUE(report) << xpmc::model::render(d, *props.file);
+      Verdicts v;
+      v.explicit_results = explicit_checked.verdicts;
+      v.smt = std::move(*report);
+      expect_agree(v, fmt::format("{} ({})", c.what, xpmc::smt::to_string(theory)), o.depth);
+      std::size_t decided = 0, violated = 0;
+      for (const auto& res : v.smt.results) {
+        decided += res.verdict != ex::Verdict::inconclusive ? 1 : 0;
+        violated += res.verdict == ex::Verdict::violated ? 1 : 0;
+        if (res.evidence) {  // replayed tick by tick through the loop
+          EXPECT_EQ(res.evidence->ticks.size() + 1, res.evidence->robot_states.size());
+        }
+      }
+      EXPECT_GT(decided, 0u);
+      all_violated += violated;
+      all_held += decided - violated;
+    }
+  }
+  // both verdicts come out, decided by the SMT engine itself
+  EXPECT_GT(all_violated, 10u);
+  EXPECT_GT(all_held, 10u);
+}
+
+TEST(SmtFsm, NamesItsStatesAndEventsAndRefusesOtherAtoms) {
+  const auto machine = *xpmc::kilobot::builtin_fsm("segregation");
+  xpmc::model::Diagnostics d;
+  xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{nullptr, &machine}, xpmc::kilobot::builtin_profile(),
+                                Mode::lulu, {}, d);
+  // an unknown name beside `state` is no symbol: an error, as in the explorer
+  for (const char* text : {"invariant env[R] == 0;\n", "invariant r[R] == 0;\n"}) {
+    const auto props = xt::parse_props(text);
+    xpmc::model::Diagnostics pd;
+    EXPECT_FALSE(xpmc::smt::check_robot(loop, Mode::lulu, props.properties, {}, pd)) << text;
+    ASSERT_TRUE(pd.has_errors()) << text;
+    EXPECT_NE(pd.all().front().message.find("an FSM robot knows state and event"), std::string::npos)
+        << pd.all().front().message;
+  }
+  const auto props = xt::parse_props("reachable state == GREEN_STOP && event == RECV_GREEN;\n"
+                                     "invariant state == INIT -> event == none;\n");
+  xpmc::smt::Options o;
+  o.depth = 3;
+  o.induction = true;
+  auto report = xpmc::smt::check_robot(loop, Mode::lulu, props.properties, o, d);
+  ASSERT_TRUE(report);
+  EXPECT_EQ(report->results[0].verdict, ex::Verdict::holds) << report->results[0].message;
+  ASSERT_TRUE(report->results[0].evidence);
+  EXPECT_EQ(report->results[0].evidence->length(), 1u);
+  EXPECT_EQ(report->results[1].verdict, ex::Verdict::holds) << report->results[1].message;
 }

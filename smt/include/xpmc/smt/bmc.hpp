@@ -137,13 +137,13 @@ std::optional<Report> check(const model::CompiledModel& model, model::Mode mode,
                             const std::vector<explorer::Property>& properties, const Options& options,
                             model::Diagnostics& diagnostics);
 
-/// Why the SMT engine cannot encode this robot's loop in `theory` (an FSM,
-/// a rate window over 8 ticks, a remembered answer id past 8 bits), if it
-/// cannot.
+/// Why the SMT engine cannot encode this robot's loop in `theory` (a rate
+/// window over 8 ticks, a remembered answer id past 8 bits, an FSM with
+/// more states or events than 8 bits hold), if it cannot.
 std::optional<std::string> robot_unsupported(const kilobot::RobotLoop& loop, Theory theory = Theory::integer);
 
-/// Checks `properties` on a robot running its colony in the control loop
-/// (semantics.md section 7) under the loop's scenario, one step per tick.
+/// Checks `properties` on a robot running its colony or FSM in the control
+/// loop (semantics.md sections 7 and 8) under the loop's scenario, one step per tick.
 /// `loop` must be one robot_unsupported() accepts (else
 /// std::invalid_argument); the replay of every trace runs through it.
 std::optional<Report> check_robot(kilobot::RobotLoop& loop, model::Mode mode,
@@ -151,7 +151,7 @@ std::optional<Report> check_robot(kilobot::RobotLoop& loop, model::Mode mode,
                                   model::Diagnostics& diagnostics);
 
 /// Why the SMT engine cannot encode this swarm of robots (a follower's loop
-/// it cannot encode, an FSM, a link's memory too wide for 8-bit vectors),
+/// it cannot encode, a link's memory too wide for 8-bit vectors),
 /// if it cannot.
 std::optional<std::string> swarm_unsupported(const kilobot::SwarmLoop& swarm, Theory theory);
 
