@@ -824,8 +824,19 @@ TEST(SmtLoop, RobotTicksAgreeWithTheLoop) {
   }
 }
 
-TEST(SmtLoop, SwarmTicksAgreeWithTheSwarmLoop) {
-  for (const auto& c : loops::swarm_cases()) {
+// One test per swarm case, so that ctest spreads the slow ones over the cores.
+constexpr int kSwarmCases = 14;
+
+TEST(SmtLoop, EverySwarmCaseHasItsTickTest) { EXPECT_EQ(loops::swarm_cases().size(), std::size_t{kSwarmCases}); }
+
+class SmtSwarmTicks : public ::testing::TestWithParam<int> {};
+INSTANTIATE_TEST_SUITE_P(Cases, SmtSwarmTicks, ::testing::Range(0, kSwarmCases));
+
+TEST_P(SmtSwarmTicks, AgreeWithTheSwarmLoop) {
+  const auto cases = loops::swarm_cases();
+  ASSERT_LT(static_cast<std::size_t>(GetParam()), cases.size());
+  {
+    const auto& c = cases[static_cast<std::size_t>(GetParam())];
     SCOPED_TRACE(c.what);
     auto b = loops::build_swarm(c);
     xpmc::model::Diagnostics d;
