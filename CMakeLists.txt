@@ -26,6 +26,7 @@ add_subdirectory(kilobot_abstraction)
 add_subdirectory(explorer)
 add_subdirectory(fsm_export)
 add_subdirectory(smt)
+add_subdirectory(reports)
 add_subdirectory(cli)
 
 if(XPMC_BUILD_TESTS)

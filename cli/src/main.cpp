@@ -7,6 +7,7 @@
 #include "diff_command.hpp"
 #include "exit_codes.hpp"
 #include "export_command.hpp"
+#include "render_command.hpp"
 #include "simulate_command.hpp"
 #include "verify_command.hpp"
 
@@ -25,6 +26,8 @@ int main(int argc, char** argv) {
   CLI::App* diff_cmd = xpmc::cli::add_diff_command(app, diff);
   xpmc::cli::ExportOptions export_options;
   CLI::App* export_cmd = xpmc::cli::add_export_command(app, export_options);
+  xpmc::cli::RenderOptions render;
+  CLI::App* render_cmd = xpmc::cli::add_render_command(app, render);
 
   try {
     app.parse(argc, argv);
@@ -43,5 +46,6 @@ int main(int argc, char** argv) {
   if (verify_cmd->parsed()) return xpmc::cli::run_verify(verify, std::cout, std::cerr);
   if (diff_cmd->parsed()) return xpmc::cli::run_diff(diff, std::cout, std::cerr);
   if (export_cmd->parsed()) return xpmc::cli::run_export(export_options, std::cout, std::cerr);
+  if (render_cmd->parsed()) return xpmc::cli::run_render(render, std::cout, std::cerr);
   return xpmc::cli::kExitBadInput;
 }

@@ -1,0 +1,333 @@
+// `xpmc render` (render_command.hpp, docs/render.md).
+#include "render_command.hpp"
+
+#include <fstream>
+#include <ostream>
+#include <unordered_map>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "controller_input.hpp"
+#include "exit_codes.hpp"
+#include "robot_trace.hpp"
+#include "xpmc/explorer/colony_system.hpp"
+#include "xpmc/explorer/robot_system.hpp"
+#include "xpmc/explorer/swarm_system.hpp"
+#include "xpmc/model/step.hpp"
+#include "xpmc/reports/views.hpp"
+
+namespace xpmc::cli {
+
+namespace ex = xpmc::explorer;
+
+CLI::App* add_render_command(CLI::App& app, RenderOptions& options) {
+  CLI::App* cmd = app.add_subcommand("render", "Draw a colony, an FSM or a state graph through Graphviz");
+  cmd->add_option("FILE", options.file,
+                  "Lulu file (.lulu), FSM file (.toml) or built-in FSM (fsm:segregation)")
+      ->required();
+  cmd->add_option("--view", options.view,
+                  "structure (a colony's agents and environments), fsm (an FSM's states and transitions) or "
+                  "states (the explored state graph)")
+      ->required()
+      ->check(CLI::IsMember({"structure", "fsm", "states"}));
+  cmd->add_option("-o,--output", options.output, "The picture: OUT.svg, OUT.png, OUT.pdf or OUT.dot")->required();
+  cmd->add_option("--layout", options.layout, "Graphviz layout: dot, neato or sfdp (default: dot)")
+      ->check(CLI::IsMember({"dot", "neato", "sfdp"}));
+  cmd->add_option("--trace", options.trace,
+                  "states view: a trace to highlight (a file from verify --trace-dir or simulate --json)");
+  cmd->add_option("--max-nodes", options.max_nodes,
+                  "states view: past this many states draw the strongly connected components (or the search's "
+                  "depths) instead")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
+  cmd->add_option("--max-edges", options.max_edges,
+                  "states view: past this many transitions draw the strongly connected components (or the "
+                  "search's depths) instead")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
+  cmd->add_option("--max-states", options.max_states, "states view: explore at most this many states")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 32));
+  cmd->add_option("--mode", options.mode, "Semantics: lulu or formal")->check(CLI::IsMember({"lulu", "formal"}));
+  cmd->add_flag("--robot", options.robot, "states view: the colony in its Kilobot control loop");
+  cmd->add_option("--profile", options.profile, "Control-alphabet profile file; implies --robot");
+  cmd->add_option("--scenario", options.scenario, "Scenario file; implies --robot");
+  cmd->add_flag("--json", options.json, "Print what was drawn as JSON");
+  cmd->add_flag("--strict", options.strict, "Treat every Lulu leniency as an error");
+  add_expansion_options(cmd, options.expansion);
+  return cmd;
+}
+
+namespace {
+
+// The states of a trace file, as state texts: a colony's configurations, or
+// a robot's or a swarm's states.
+std::optional<std::vector<std::string>> trace_texts(const std::string& path, std::ostream& err) {
+  std::ifstream f(path);
+  if (!f) {
+    err << fmt::format("xpmc: error: cannot read the trace '{}'\n", path);
+    return std::nullopt;
+  }
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(f);
+    const std::string format = doc.at("format");
+    std::vector<std::string> out;
+    if (format == "xpmc-trace") {
+      out.push_back(doc.at("initial"));
+      for (const auto& s : doc.at("steps")) out.push_back(s.at("configuration"));
+    } else if (format == "xpmc-robot-trace" || format == "xpmc-swarm-trace") {
+      out.push_back(doc.at("initial_state"));
+      for (const auto& s : doc.at("steps")) out.push_back(s.at("state"));
+    } else {
+      err << fmt::format("xpmc: error: {}: not a trace (format '{}')\n", path, format);
+      return std::nullopt;
+    }
+    return out;
+  } catch (const nlohmann::json::exception& e) {
+    err << fmt::format("xpmc: error: {}: not a trace: {}\n", path, e.what());
+    return std::nullopt;
+  }
+}
+
+std::string words_list(const std::vector<std::string>& parts) {
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : " ") + p;
+  return out;
+}
+
+// A robot's state in a few words: the FSM's state, or nothing of the
+// colony's (its configuration is long); LED and motion; what it sends.
+std::string robot_label(const kilobot::RobotLoop& loop, std::span<const std::uint32_t> s) {
+  std::vector<std::string> lines;
+  if (loop.is_fsm()) lines.push_back(loop.controller_text(s));
+  lines.push_back(fmt::format("led {}, {}", kilobot::to_string(static_cast<kilobot::Colour>(s[loop.led_word()])),
+                              kilobot::to_string(static_cast<kilobot::Motion>(s[loop.motion_word()]))));
+  std::vector<std::string> sent;
+  for (std::size_t i = 0; i < loop.sendable().size(); ++i) {
+    if (s[loop.sent_word(i)]) sent.push_back(loop.object_names()[loop.sendable()[i]]);
+  }
+  if (!sent.empty()) lines.push_back(fmt::format("sends {}", words_list(sent)));
+  std::string out;
+  for (const auto& l : lines) out += (out.empty() ? "" : "\n") + l;
+  return out;
+}
+
+// A colony's configuration one part per line: `pi{AG_1: e f | env: f*3}`
+// becomes "AG_1: e f" and "env: f*3".
+std::string colony_label(const model::CompiledModel& m, std::span<const std::uint32_t> s) {
+  std::string text = m.to_text(model::Configuration{{s.begin(), s.end()}});
+  std::string out;
+  for (char c : text) {
+    if (c == '|' || c == '{') {
+      out += '\n';
+    } else if (c != '}') {
+      out += c;
+    }
+  }
+  // trim the blanks around the breaks
+  std::string tidy;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (out[i] == ' ' && ((i + 1 < out.size() && out[i + 1] == '\n') || (i > 0 && out[i - 1] == '\n'))) continue;
+    tidy += out[i];
+  }
+  return tidy;
+}
+
+}  // namespace
+
+int run_render(const RenderOptions& options, std::ostream& out, std::ostream& err) {
+  const auto format = reports::format_of_path(options.output);
+  if (!format) {
+    err << fmt::format("xpmc: error: '{}': the picture's name must end in .svg, .png, .pdf or .dot\n",
+                       options.output);
+    return kExitBadInput;
+  }
+  auto controller = read_controller(options.file, options.strict, options.expansion, err);
+  if (!controller) return kExitBadInput;
+  const auto mode = model::parse_mode(options.mode);
+  const bool robot = controller->is_fsm() || options.robot || !options.profile.empty() || !options.scenario.empty();
+
+  reports::Drawing drawing;
+  nlohmann::json summary = {{"format", "xpmc-render"}, {"version", 1}, {"file", options.file},
+                            {"view", options.view}, {"output", options.output}};
+  if (options.view == "structure") {
+    if (controller->is_fsm()) {
+      err << fmt::format("xpmc: error: {} is an FSM: draw it with --view fsm\n", options.file);
+      return kExitBadInput;
+    }
+    drawing = reports::structure_view(*controller->colony->compiled, fmt::format("{}: structure", options.file));
+  } else if (options.view == "fsm") {
+    if (!controller->is_fsm()) {
+      err << fmt::format("xpmc: error: {} is a colony, not an FSM: draw it with --view structure or states\n",
+                         options.file);
+      return kExitBadInput;
+    }
+    drawing = reports::fsm_view(*controller->fsm, fmt::format("FSM {}", controller->fsm->name));
+  } else {  // states
+    std::unique_ptr<ex::TransitionSystem> system;
+    ex::ColonySystem* colony_system = nullptr;
+    ex::RobotSystem* robot_system = nullptr;
+    ex::SwarmSystem* swarm_system = nullptr;
+    std::optional<RobotSetup> setup;
+    std::optional<SwarmModels> followers;
+    std::string what;
+    if (robot) {
+      setup = read_robot_setup(options.profile, options.scenario, err);
+      if (!setup) return kExitBadInput;
+      model::Diagnostics d;
+      if (setup->scenario.swarm()) {
+        std::vector<kilobot::Controller> controllers;
+        if (controller->is_fsm()) {
+          for (const auto& r : setup->scenario.robots) {
+            if (!r.leader) controllers.push_back(controller->controller());
+          }
+        } else {
+          followers = swarm_models(*controller->colony, options.file, options.strict, setup->scenario, err);
+          if (!followers) return kExitBadInput;
+          for (const auto* fm : followers->models) controllers.push_back({fm, nullptr});
+        }
+        auto s = std::make_unique<ex::SwarmSystem>(controllers, setup->profile, *mode, setup->scenario, d);
+        swarm_system = s.get();
+        system = std::move(s);
+        what = "the swarm's states";
+      } else {
+        auto s = std::make_unique<ex::RobotSystem>(controller->controller(), setup->profile, *mode, setup->scenario, d);
+        robot_system = s.get();
+        system = std::move(s);
+        what = "the robot's states";
+      }
+      if (setup->scenario_file) {
+        err << model::render(d, *setup->scenario_file);
+      } else if (controller->fsm_file) {
+        err << model::render(d, *controller->fsm_file);
+      } else if (!controller->is_fsm()) {
+        err << model::render(d, *controller->colony->source);
+      } else {
+        for (const auto& x : d.all()) err << fmt::format("xpmc: error: {} [{}]\n", x.message, x.code);
+      }
+      if (d.has_errors()) return kExitBadInput;
+    } else {
+      auto s = std::make_unique<ex::ColonySystem>(*controller->colony->compiled, *mode);
+      colony_system = s.get();
+      system = std::move(s);
+      what = "the states";
+    }
+    ex::ExploreOptions eo;
+    eo.max_states = options.max_states;
+    const ex::ExploreResult result = ex::explore(*system, eo);
+    const ex::ExploredGraph& graph = *result.graph;
+
+    reports::StateLabels labels;
+    std::optional<model::Stepper> stepper;
+    if (colony_system) {
+      const auto& m = *controller->colony->compiled;
+      stepper.emplace(m, *mode);
+      labels.state = [&m](std::span<const std::uint32_t> s) { return colony_label(m, s); };
+      labels.edges = [&stepper](std::span<const std::uint32_t> s) {
+        std::vector<std::pair<std::vector<std::uint32_t>, std::string>> edges;
+        model::Configuration c{{s.begin(), s.end()}};
+        if (stepper->enumerate(c) != model::StepStatus::finished) return edges;
+        for (const auto& succ : stepper->successors()) {
+          edges.emplace_back(std::vector<std::uint32_t>(succ.words.begin(), succ.words.end()),
+                             fmt::format("p = {:.3g}", succ.probability));
+        }
+        return edges;
+      };
+    } else if (robot_system) {
+      auto& loop = robot_system->loop();
+      labels.state = [&loop](std::span<const std::uint32_t> s) { return robot_label(loop, s); };
+      labels.edges = [&loop](std::span<const std::uint32_t> s) {
+        std::vector<std::pair<std::vector<std::uint32_t>, std::string>> edges;
+        if (loop.expand(s) != model::StepStatus::finished) return edges;
+        for (std::size_t k = 0; k < loop.successor_count(); ++k) {
+          const auto& in = loop.successor_record(k).input;
+          std::vector<std::string> got;
+          for (auto o : in.received) got.push_back(loop.object_names()[o]);
+          std::string label = got.empty() ? "" : fmt::format("in {}", words_list(got));
+          for (const auto& [agent, response] : in.answers) {
+            label += (label.empty() ? "" : ", ") + loop.object_names()[response];
+          }
+          edges.emplace_back(std::vector<std::uint32_t>(loop.successor(k).begin(), loop.successor(k).end()), label);
+        }
+        return edges;
+      };
+    } else {
+      auto& swarm = swarm_system->swarm();
+      labels.state = [&swarm](std::span<const std::uint32_t> s) {
+        std::string text;
+        for (std::size_t k = 0; k < swarm.follower_count(); ++k) {
+          const auto part = swarm.robot_state(s, k);
+          const auto& loop = swarm.loop(k);
+          text += fmt::format("{}robot {}: led {}", text.empty() ? "" : "\n", swarm.robot_of(k),
+                              kilobot::to_string(static_cast<kilobot::Colour>(part[loop.led_word()])));
+          if (loop.is_fsm()) text += ", " + loop.fsm().states[part[0]].name;
+        }
+        return text;
+      };
+    }
+    reports::StatesOptions so;
+    so.max_nodes = options.max_nodes;
+    so.max_edges = options.max_edges;
+    if (!options.trace.empty()) {
+      const auto texts = trace_texts(options.trace, err);
+      if (!texts) return kExitBadInput;
+      std::unordered_map<std::string, std::uint32_t> index;
+      for (std::uint32_t s = 0; s < graph.size(); ++s) index.emplace(system->state_text(graph.words(s)), s);
+      for (std::size_t i = 0; i < texts->size(); ++i) {
+        const auto it = index.find((*texts)[i]);
+        if (it == index.end()) {
+          err << fmt::format("xpmc: error: {}: state {} of the trace is not among the {} explored states of {}: "
+                             "is it a trace of this model, with the same options?\n",
+                             options.trace, i, graph.size(), options.file);
+          return kExitBadInput;
+        }
+        so.highlight.push_back(it->second);
+      }
+    }
+    std::string title = fmt::format("{}: {}", options.file, what);
+    if (!result.complete()) title += fmt::format(" (the first {} found; the search stopped early)", graph.size());
+    auto drawn = reports::states_view(graph, labels, so, title);
+    drawing = std::move(drawn.drawing);
+    summary["states"] = graph.size();
+    summary["complete"] = result.complete();
+    summary["shown"] = drawn.shown == reports::StatesShown::states       ? "states"
+                       : drawn.shown == reports::StatesShown::components ? "components"
+                                                                          : "levels";
+  }
+  if (!options.layout.empty()) {
+    drawing.layout = options.layout == "neato" ? reports::Layout::neato
+                     : options.layout == "sfdp" ? reports::Layout::sfdp
+                                                : reports::Layout::dot;
+  }
+  std::string bytes;
+  try {
+    bytes = reports::render(drawing, *format);
+  } catch (const reports::RenderError& e) {
+    err << fmt::format("xpmc: error: {}\n", e.what());
+    return kExitBadInput;
+  }
+  std::ofstream f(options.output, std::ios::binary);
+  f << bytes;
+  f.close();
+  if (!f) {
+    err << fmt::format("xpmc: error: cannot write '{}'\n", options.output);
+    return kExitBadInput;
+  }
+  summary["nodes"] = drawing.nodes.size();
+  summary["edges"] = drawing.edges.size();
+  summary["bytes"] = bytes.size();
+  if (options.json) {
+    out << summary.dump(2) << "\n";
+  } else {
+    out << fmt::format("render {}: {} view, {} nodes and {} edges, written to {} ({} bytes)\n", options.file,
+                       options.view, drawing.nodes.size(), drawing.edges.size(), options.output, bytes.size());
+    if (summary.contains("shown") && summary["shown"] != "states") {
+      out << fmt::format("  {} states: more than --max-nodes {} or --max-edges {}, so the picture shows {}\n",
+                         summary["states"].get<std::size_t>(), options.max_nodes, options.max_edges,
+                         summary["shown"] == "components" ? "the strongly connected components"
+                                                          : "bands of search depths");
+    }
+  }
+  return kExitHolds;
+}
+
+}  // namespace xpmc::cli

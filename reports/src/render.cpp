@@ -1,0 +1,206 @@
+// A Drawing through libcgraph and libgvc (render.hpp).
+#include "xpmc/reports/render.hpp"
+
+#include <graphviz/cgraph.h>
+#include <graphviz/gvc.h>
+#include <graphviz/gvplugin.h>
+
+#include <memory>
+#include <mutex>
+
+#include <fmt/format.h>
+
+extern "C" {
+extern gvplugin_library_t gvplugin_core_LTX_library;          // renderers: svg, dot, ...
+extern gvplugin_library_t gvplugin_dot_layout_LTX_library;    // dot
+extern gvplugin_library_t gvplugin_neato_layout_LTX_library;  // neato, sfdp, ...
+extern gvplugin_library_t gvplugin_pango_LTX_library;         // cairo: png, pdf
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+// LeakSanitizer, in the sanitizer builds of every program that renders:
+// Graphviz 2.42's dot layout allocates virtual and auxiliary edges for
+// clusters through libgvc's gmalloc and never frees some of them, and the
+// cairo plugin's fonts (PNG, PDF) keep fontconfig's caches for the life of
+// the process. Both are suppressed by library. The graph, its nodes and
+// edges are allocated by libcgraph, whose leaks are still reported.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libgvc.so\n"
+         "leak:libfontconfig.so\n";
+}
+extern "C" const char* __lsan_default_options() { return "print_suppressions=0"; }
+#endif
+
+namespace xpmc::reports {
+
+std::string_view to_string(Format f) noexcept {
+  switch (f) {
+    case Format::svg: return "svg";
+    case Format::png: return "png";
+    case Format::pdf: return "pdf";
+    case Format::dot: return "dot";
+  }
+  return "svg";
+}
+
+std::optional<Format> format_of_path(std::string_view path) {
+  const auto dot = path.rfind('.');
+  if (dot == std::string_view::npos) return std::nullopt;
+  const std::string_view ext = path.substr(dot + 1);
+  if (ext == "svg") return Format::svg;
+  if (ext == "png") return Format::png;
+  if (ext == "pdf") return Format::pdf;
+  if (ext == "dot" || ext == "gv") return Format::dot;
+  return std::nullopt;
+}
+
+std::string_view to_string(Layout l) noexcept {
+  switch (l) {
+    case Layout::dot: return "dot";
+    case Layout::neato: return "neato";
+    case Layout::sfdp: return "sfdp";
+  }
+  return "dot";
+}
+
+std::size_t Drawing::add_node(std::string id, std::string label, Attributes a) {
+  nodes.push_back({std::move(id), std::move(label), std::move(a), std::nullopt});
+  return nodes.size() - 1;
+}
+
+void Drawing::add_edge(std::size_t from, std::size_t to, std::string label, Attributes a) {
+  edges.push_back({from, to, std::move(label), std::move(a)});
+}
+
+namespace {
+
+// Plugins linked in, demand loading off: no configuration file is read and
+// nothing is loaded with dlopen. Cairo (PNG, PDF) only where it is asked for,
+// since its text layout measures with the machine's fonts.
+const lt_symlist_t kPlain[] = {
+    {"gvplugin_core_LTX_library", &gvplugin_core_LTX_library},
+    {"gvplugin_dot_layout_LTX_library", &gvplugin_dot_layout_LTX_library},
+    {"gvplugin_neato_layout_LTX_library", &gvplugin_neato_layout_LTX_library},
+    {nullptr, nullptr},
+};
+const lt_symlist_t kCairo[] = {
+    {"gvplugin_core_LTX_library", &gvplugin_core_LTX_library},
+    {"gvplugin_dot_layout_LTX_library", &gvplugin_dot_layout_LTX_library},
+    {"gvplugin_neato_layout_LTX_library", &gvplugin_neato_layout_LTX_library},
+    {"gvplugin_pango_LTX_library", &gvplugin_pango_LTX_library},
+    {nullptr, nullptr},
+};
+
+struct GraphDeleter {
+  void operator()(Agraph_t* g) const { agclose(g); }
+};
+
+// cgraph (2.42) takes `char*` for strings it only reads.
+char* text(std::string& s) { return s.data(); }
+
+// Graphviz reads backslash escapes in labels (\n, \l, \N, ...): the text is
+// written so that only its line breaks are read as such.
+std::string label_text(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '\\') {
+      out += "\\\\";
+    } else if (c == '\n') {
+      out += "\\n";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+void set(void* object, std::string key, std::string value) {
+  std::string empty;
+  agsafeset(object, text(key), text(value), text(empty));
+}
+
+void set_all(void* object, const Attributes& attributes) {
+  for (const auto& [k, v] : attributes) set(object, k, v);
+}
+
+// One context of each kind for the life of the process. Graphviz 2.42's
+// pango plugin caches the last font name it measured as a pointer into the
+// context's font table, so a second cairo context after the first one was
+// freed reads freed memory; a context kept alive avoids that. Graphviz is
+// not thread-safe either: one rendering at a time.
+std::mutex g_render_mutex;
+GVC_t* context(bool cairo) {
+  static GVC_t* plain = nullptr;
+  static GVC_t* with_cairo = nullptr;
+  GVC_t*& c = cairo ? with_cairo : plain;
+  if (!c) c = gvContextPlugins(cairo ? kCairo : kPlain, 0);
+  return c;
+}
+
+}  // namespace
+
+std::string render(const Drawing& drawing, Format format) {
+  const bool cairo = format == Format::png || format == Format::pdf;
+  const std::lock_guard<std::mutex> lock(g_render_mutex);
+  GVC_t* gvc = context(cairo);
+  if (!gvc) throw RenderError("Graphviz: no context");
+  std::string name = "xpmc";
+  std::unique_ptr<Agraph_t, GraphDeleter> g(agopen(text(name), drawing.directed ? Agdirected : Agundirected, nullptr));
+  if (!g) throw RenderError("Graphviz: cannot open a graph");
+  set_all(g.get(), drawing.graph);
+  if (!drawing.title.empty()) {
+    set(g.get(), "label", label_text(drawing.title));
+    set(g.get(), "labelloc", "t");
+  }
+  for (const auto& [k, v] : drawing.node_defaults) {
+    std::string key = k, value = v;
+    agattr(g.get(), AGNODE, text(key), text(value));
+  }
+  for (const auto& [k, v] : drawing.edge_defaults) {
+    std::string key = k, value = v;
+    agattr(g.get(), AGEDGE, text(key), text(value));
+  }
+  std::vector<Agraph_t*> clusters;
+  for (std::size_t i = 0; i < drawing.clusters.size(); ++i) {
+    std::string sub = fmt::format("cluster_{}", i);
+    Agraph_t* c = agsubg(g.get(), text(sub), 1);
+    if (!drawing.clusters[i].label.empty()) set(c, "label", label_text(drawing.clusters[i].label));
+    set_all(c, drawing.clusters[i].attributes);
+    clusters.push_back(c);
+  }
+  std::vector<Agnode_t*> nodes;
+  for (const auto& n : drawing.nodes) {
+    std::string id = n.id;
+    Agraph_t* owner = n.cluster && *n.cluster < clusters.size() ? clusters[*n.cluster] : g.get();
+    Agnode_t* node = agnode(owner, text(id), 1);
+    if (!node) throw RenderError(fmt::format("Graphviz: cannot add node '{}'", n.id));
+    set(node, "label", label_text(n.label));
+    set_all(node, n.attributes);
+    nodes.push_back(node);
+  }
+  for (std::size_t i = 0; i < drawing.edges.size(); ++i) {
+    const auto& e = drawing.edges[i];
+    if (e.from >= nodes.size() || e.to >= nodes.size()) throw std::invalid_argument("render: an edge to no node");
+    std::string id = fmt::format("e{}", i);  // named: parallel edges stay distinct
+    Agedge_t* edge = agedge(g.get(), nodes[e.from], nodes[e.to], text(id), 1);
+    if (!edge) throw RenderError("Graphviz: cannot add an edge");
+    if (!e.label.empty()) set(edge, "label", label_text(e.label));
+    set_all(edge, e.attributes);
+  }
+  const std::string engine(to_string(drawing.layout));
+  if (gvLayout(gvc, g.get(), engine.c_str()) != 0) {
+    throw RenderError(fmt::format("Graphviz: the {} layout failed", engine));
+  }
+  char* data = nullptr;
+  unsigned int length = 0;
+  const std::string renderer = format == Format::dot ? "dot" : std::string(to_string(format));
+  const int rendered = gvRenderData(gvc, g.get(), renderer.c_str(), &data, &length);
+  std::string out;
+  if (rendered == 0 && data) out.assign(data, length);
+  if (data) gvFreeRenderData(data);
+  gvFreeLayout(gvc, g.get());
+  if (rendered != 0) throw RenderError(fmt::format("Graphviz: cannot render {}", renderer));
+  return out;
+}
+
+}  // namespace xpmc::reports

@@ -1,0 +1,5 @@
+# The pictures: every view rendered, its SVG parsed back with libxml2.
+pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
+xpmc_test(reports_test SOURCES views_test.cpp
+          LIBS xpmc::reports xpmc::explorer PkgConfig::LIBXML2 fmt::fmt)
+target_include_directories(reports_test PRIVATE ${PROJECT_SOURCE_DIR}/bench)
