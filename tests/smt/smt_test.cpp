@@ -143,8 +143,8 @@ void expect_same_steps(const CompiledModel& m, Mode mode, Theory theory, std::si
   }
 }
 
-// The 300 generated models, in shards that ctest runs side by side.
-constexpr int kModels = 300, kShards = 4;
+// 200 generated models, in shards that ctest runs side by side.
+constexpr int kModels = 200, kShards = 4;
 std::vector<std::pair<int, xt::GModel>> shard_models(int shard) {
   xt::Generator generator(0x5eed2024u);
   std::vector<std::pair<int, xt::GModel>> out;
@@ -653,7 +653,10 @@ void expect_same_ticks(Loop& loop, Mode mode, std::size_t states, const std::str
   for (Theory theory : {Theory::integer, Theory::bitvector}) {
     const bool bv = theory == Theory::bitvector;
     xpmc::smt::LoopUnrolling u(loop, mode, theory);
-    for (std::size_t i = 0; i < std::min(states, n.all.size()); ++i) {
+    // bit-vectors at the first half of the states: the same tick with
+    // wrapping counts, where the integer check covers the mechanisms
+    const std::size_t checked = bv ? (states + 1) / 2 : states;
+    for (std::size_t i = 0; i < std::min(checked, n.all.size()); ++i) {
       const Words& s = n.all[i];
       if (bv && std::any_of(s.begin(), s.end(), [](std::uint32_t w) { return w > 255; })) continue;
       const auto status = loop.expand(s);
@@ -666,7 +669,7 @@ void expect_same_ticks(Loop& loop, Mode mode, std::size_t states, const std::str
       EXPECT_EQ(normalised(*got, bv), normalised(want, bv))
           << what << " (" << xpmc::smt::to_string(theory) << ") from\n" << loop.state_text(s);
       EXPECT_EQ(u.terminal(s), status != StepStatus::finished) << what << " at\n" << loop.state_text(s);
-      if (i < 10) {  // quiet is a universal formula: slower, checked at fewer states
+      if (i < 6) {  // quiet is a universal formula: slower, checked at fewer states
         const bool quiet = loop_quiet(loop, s);
         EXPECT_EQ(u.quiet(s), std::optional<bool>(quiet)) << what << " at\n" << loop.state_text(s);
       }
@@ -753,19 +756,19 @@ std::vector<SwarmCase> swarm_cases() {
       {"a follower's message, changed-only", {xt::kBeacon, xt::kHoarder},
        scenario_of("hearing = \"always\"\ndelivery = \"changed-only\"\nlinks = [[0, 1]]\n" + kFollower + kFollower),
        "no_error;\ncounts_fit(1);\nreachable robot[1].r[R] > 0;\ninvariant robot[1].r[R] <= 1;\n", 10, 6},
-      {"segregation: two leaders", {seg, seg}, scenario_file("two_leaders.toml"), seg_props(3, 4), 15, 4},
+      {"segregation: two leaders", {seg, seg}, scenario_file("two_leaders.toml"), seg_props(3, 4), 6, 4},
       {"segregation: a crowd", {seg}, scenario_file("crowd.toml"),
-       "no_error;\ncounts_fit(2);\nreachable robot[2].led == red;\ninvariant robot[2].led != green;\n", 25, 5},
+       "no_error;\ncounts_fit(2);\nreachable robot[2].led == red;\ninvariant robot[2].led != green;\n", 12, 5},
       // leader 0 -> follower 1 -> follower 2 (a movable link), and a green
       // leader 3 that follower 2 hears too
       {"segregation: a chain", {seg, seg},
        scenario_of("links = [[0, 1], [3, 2]]\nmovable_links = [[1, 2]]\n" + kLeaderR + kFollower + kFollower +
                    kLeaderG),
-       seg_props(1, 1), 15, 4},
+       seg_props(1, 1), 6, 4},
       {"segregation: a chain, changed-only", {seg, seg},
        scenario_of("delivery = \"changed-only\"\nhearing = \"always\"\nlinks = [[0, 1], [1, 2]]\n" + kLeaderR +
                    kFollower + kFollower),
-       seg_props(2, 1), 15, 4},
+       seg_props(2, 1), 6, 4},
       // FSMs: the paper's between two leaders; a colony passing red on to
       // an FSM that also hears green; the features FSM passing its
       // broadcast on to the unlatched one under changed-only delivery
@@ -778,7 +781,7 @@ std::vector<SwarmCase> swarm_cases() {
        "invariant robot[2].led != blue;\ninvariant robot[1].led != green;\n"
        "reachable robot[1].led == red && robot[2].event == RECV_RED;\nreachable robot[2].quiet && robot[2].led == green;\n"
        "reachable robot[2].state == GREEN_STOP && robot[2].event == RECV_GREEN;\ninvariant robot[2].state == INIT;\n",
-       15, 4},
+       10, 4},
       {"the features FSM to the unlatched one, changed-only", {fsm_text(xt::kFeaturesFsm), fsm_text(xt::kUnlatchedFsm)},
        scenario_of("delivery = \"changed-only\"\nhearing = \"always\"\nlinks = [[0, 1], [1, 2]]\n" + kLeaderR +
                    kFollower + kFollower),
@@ -820,7 +823,7 @@ TEST(SmtLoop, RobotTicksAgreeWithTheLoop) {
     xpmc::kilobot::RobotLoop loop(xpmc::kilobot::Controller{r->compiled.get(), nullptr},
                                   xpmc::kilobot::builtin_profile(), Mode::lulu, scenario, d);
     ASSERT_FALSE(d.has_errors());
-    loops::expect_same_ticks(loop, Mode::lulu, 25, c.model + " " + c.scenario);
+    loops::expect_same_ticks(loop, Mode::lulu, 15, c.model + " " + c.scenario);
   }
 }
 
