@@ -27,23 +27,7 @@ class TomlReader {
   TomlReader(const model::SourceFile& file, model::Diagnostics& d, std::string code)
       : file_(file), d_(d), code_(std::move(code)) {}
 
-  model::SourceRange at(const toml::source_position& pos) const {
-    // toml++ counts lines and columns from 1, columns in code points; our
-    // columns count bytes, so locate the line and walk it.
-    model::SourceRange r;
-    const std::uint32_t line = std::max<std::uint32_t>(pos.line, 1);
-    if (line > file_.line_count()) return {file_.location(static_cast<std::uint32_t>(file_.text().size())), 0};
-    const std::string_view text = file_.line_text(line);
-    std::uint32_t byte = 0;
-    for (std::uint32_t col = 1; col < pos.column && byte < text.size(); ++col) {
-      ++byte;
-      while (byte < text.size() && (static_cast<unsigned char>(text[byte]) & 0xc0) == 0x80) ++byte;
-    }
-    const std::uint32_t offset = static_cast<std::uint32_t>(text.data() - file_.text().data()) + byte;
-    r.begin = file_.location(offset);
-    r.length = byte < text.size() ? 1 : 0;
-    return r;
-  }
+  model::SourceRange at(const toml::source_position& pos) const { return file_.range_at(pos.line, pos.column); }
   void error(const toml::node* node, std::string message) {
     d_.error(code_, node ? at(node->source().begin) : model::SourceRange{}, std::move(message));
   }

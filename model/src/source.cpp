@@ -18,6 +18,19 @@ SourceLocation SourceFile::location(std::uint32_t offset) const {
   return SourceLocation{offset, line, offset - line_starts_[line - 1] + 1};
 }
 
+SourceRange SourceFile::range_at(std::uint32_t line, std::uint32_t column_in_code_points) const {
+  line = std::max<std::uint32_t>(line, 1);
+  if (line > line_count()) return {location(static_cast<std::uint32_t>(text_.size())), 0};
+  const std::string_view text = line_text(line);
+  std::uint32_t byte = 0;
+  for (std::uint32_t col = 1; col < column_in_code_points && byte < text.size(); ++col) {
+    ++byte;
+    while (byte < text.size() && (static_cast<unsigned char>(text[byte]) & 0xc0) == 0x80) ++byte;
+  }
+  const auto offset = static_cast<std::uint32_t>(text.data() - text_.data()) + byte;
+  return {location(offset), byte < text.size() ? 1u : 0u};
+}
+
 std::string_view SourceFile::line_text(std::uint32_t line) const {
   if (line == 0 || line > line_starts_.size()) return {};
   const std::uint32_t begin = line_starts_[line - 1];

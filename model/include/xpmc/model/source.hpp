@@ -37,6 +37,10 @@ class SourceFile {
   /// Line `line` (1-based) without its line terminator.
   std::string_view line_text(std::uint32_t line) const;
   std::uint32_t line_count() const noexcept { return static_cast<std::uint32_t>(line_starts_.size()); }
+  /// The one-character range at a 1-based line and a column counted in code
+  /// points, as TOML and JSON parsers report them (our columns count bytes);
+  /// a line past the end gives the end of the text, an empty range.
+  SourceRange range_at(std::uint32_t line, std::uint32_t column_in_code_points) const;
 
  private:
   std::string name_;
