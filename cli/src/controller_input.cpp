@@ -1,6 +1,7 @@
 #include "controller_input.hpp"
 
 #include <ostream>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -44,6 +45,50 @@ std::unique_ptr<ControllerInput> read_controller(const std::string& spec, bool s
   in->colony = read_runnable(spec, strict, expansion, err);
   if (!in->colony) return nullptr;
   return in;
+}
+
+std::optional<RobotSetup> read_one_robot_setup(const std::string& profile_path, const std::string& scenario_path,
+                                               std::string_view refusal, std::ostream& err) {
+  auto setup = read_robot_setup(profile_path, scenario_path, err);
+  if (!setup) return std::nullopt;
+  if (setup->scenario.swarm()) {
+    err << fmt::format("xpmc: error: {}: {}\n", scenario_path, refusal);
+    return std::nullopt;
+  }
+  return setup;
+}
+
+std::optional<fsm_export::Observe> parse_observe(const std::string& text) {
+  fsm_export::Observe o{false, false, false};
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item == "led") {
+      o.led = true;
+    } else if (item == "motion") {
+      o.motion = true;
+    } else if (item == "sent") {
+      o.sent = true;
+    } else {
+      return std::nullopt;
+    }
+  }
+  if (!o.led && !o.motion && !o.sent) return std::nullopt;
+  return o;
+}
+
+std::unique_ptr<kilobot::RobotLoop> controller_loop(const ControllerInput& controller, const kilobot::Profile& profile,
+                                                    model::Mode mode, const kilobot::Scenario& scenario,
+                                                    const model::SourceFile* where, std::ostream& err) {
+  model::Diagnostics d;
+  auto loop = std::make_unique<kilobot::RobotLoop>(controller.controller(), profile, mode, scenario, d);
+  if (where) {
+    err << model::render(d, *where);
+  } else {
+    for (const auto& x : d.all()) err << fmt::format("xpmc: {}: {}\n", x.code, x.message);
+  }
+  if (d.has_errors()) return nullptr;
+  return loop;
 }
 
 }  // namespace xpmc::cli

@@ -14,23 +14,30 @@
 #include "xpmc/explorer/colony_system.hpp"
 #include "xpmc/explorer/robot_system.hpp"
 #include "xpmc/explorer/swarm_system.hpp"
+#include "xpmc/fsm_export/controller_diff.hpp"
 #include "xpmc/model/step.hpp"
+#include "xpmc/reports/lts_views.hpp"
 #include "xpmc/reports/views.hpp"
 
 namespace xpmc::cli {
 
 namespace ex = xpmc::explorer;
+namespace fe = xpmc::fsm_export;
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& options) {
-  CLI::App* cmd = app.add_subcommand("render", "Draw a colony, an FSM or a state graph through Graphviz");
+  CLI::App* cmd = app.add_subcommand(
+      "render", "Draw a colony, an FSM, a state graph, a controller's minimised LTS or two controllers' diff "
+                "through Graphviz");
   cmd->add_option("FILE", options.file,
                   "Lulu file (.lulu), FSM file (.toml) or built-in FSM (fsm:segregation)")
       ->required();
   cmd->add_option("--view", options.view,
-                  "structure (a colony's agents and environments), fsm (an FSM's states and transitions) or "
-                  "states (the explored state graph)")
+                  "structure (a colony's agents and environments), fsm (an FSM's states and transitions), "
+                  "states (the explored state graph), quotient (the controller's LTS in its loop minimised by "
+                  "--equivalence) or diff (the product of FILE's and --against's LTSs with the trace that tells "
+                  "them apart)")
       ->required()
-      ->check(CLI::IsMember({"structure", "fsm", "states"}));
+      ->check(CLI::IsMember({"structure", "fsm", "states", "quotient", "diff"}));
   cmd->add_option("-o,--output", options.output, "The picture: OUT.svg, OUT.png, OUT.pdf or OUT.dot")->required();
   cmd->add_option("--layout", options.layout, "Graphviz layout: dot, neato or sfdp (default: dot)")
       ->check(CLI::IsMember({"dot", "neato", "sfdp"}));
@@ -38,18 +45,29 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& options) {
                   "states view: a trace to highlight (a file from verify --trace-dir or simulate --json)");
   cmd->add_option("--max-nodes", options.max_nodes,
                   "states view: past this many states draw the strongly connected components (or the search's "
-                  "depths) instead")
+                  "depths) instead; quotient view: the blocks nearest the initial one; diff view: the "
+                  "distinguishing path and its neighbours")
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
   cmd->add_option("--max-edges", options.max_edges,
                   "states view: past this many transitions draw the strongly connected components (or the "
-                  "search's depths) instead")
+                  "search's depths) instead; quotient and diff views: past this many edges, as --max-nodes")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
-  cmd->add_option("--max-states", options.max_states, "states view: explore at most this many states")
+  cmd->add_option("--against", options.against,
+                  "diff view: the controller to compare FILE with (.lulu, .toml or fsm:NAME, as xpmc diff's B)");
+  cmd->add_option("--equivalence", options.equivalence,
+                  "quotient view: strong, branching (the default) or trace");
+  cmd->add_option("--observe", options.observe,
+                  "quotient and diff views: what the output actions show, a comma list of led, motion, sent "
+                  "(default: all three)");
+  cmd->add_option("--max-states", options.max_states,
+                  "states view: explore at most this many states; quotient and diff views: robot states per "
+                  "controller")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 32));
   cmd->add_option("--mode", options.mode, "Semantics: lulu or formal")->check(CLI::IsMember({"lulu", "formal"}));
   cmd->add_flag("--robot", options.robot, "states view: the colony in its Kilobot control loop");
   cmd->add_option("--profile", options.profile, "Control-alphabet profile file; implies --robot");
-  cmd->add_option("--scenario", options.scenario, "Scenario file; implies --robot");
+  cmd->add_option("--scenario", options.scenario,
+                  "Scenario file; implies --robot (quotient and diff views: one robot, not a swarm)");
   cmd->add_flag("--json", options.json, "Print what was drawn as JSON");
   cmd->add_flag("--strict", options.strict, "Treat every Lulu leniency as an error");
   add_expansion_options(cmd, options.expansion);
@@ -132,6 +150,100 @@ std::string colony_label(const model::CompiledModel& m, std::span<const std::uin
   return tidy;
 }
 
+std::string verdict_text(const fe::Verdict& v) {
+  return v.inconclusive ? "inconclusive" : v.equivalent ? "equivalent" : "not equivalent";
+}
+
+// The quotient and diff views: the controllers in one robot's loop as LTSs
+// (what `xpmc diff` compares). Fills the drawing, the summary and a line
+// for the text output; returns the exit code when it cannot.
+int draw_lts_view(const RenderOptions& options, const ControllerInput& controller, model::Mode mode,
+                  fe::Equivalence equivalence, const fe::Observe& observe, reports::Drawing& drawing,
+                  nlohmann::json& summary, std::string& note, std::ostream& err) {
+  auto setup = read_one_robot_setup(
+      options.profile, options.scenario,
+      fmt::format("the {} view draws one robot's controller; this scenario is a swarm", options.view), err);
+  if (!setup) return kExitBadInput;
+  const model::SourceFile* where = setup->scenario_file.get();
+  const std::string inputs = options.scenario.empty() ? "free inputs" : options.scenario;
+  const std::string observed = options.observe.empty() ? "led,motion,sent" : options.observe;
+  reports::LtsViewOptions lo;
+  lo.max_nodes = options.max_nodes;
+  lo.max_edges = options.max_edges;
+  const auto max_states = static_cast<std::size_t>(options.max_states);
+  try {
+    if (options.view == "quotient") {
+      auto loop = controller_loop(controller, setup->profile, mode, setup->scenario, where, err);
+      if (!loop) return kExitBadInput;
+      const fe::ControllerLts c = fe::controller_lts(*loop, observe, max_states);
+      reports::ControllerSide side{fmt::format("{} ({}, observing {})", options.file, inputs, observed),
+                                   reports::robot_observations(c, *loop, observe)};
+      auto drawn = reports::quotient_view(c, side, equivalence, lo);
+      drawing = std::move(drawn.drawing);
+      summary["equivalence"] = fe::to_string(equivalence);
+      summary["robot_states"] = c.robot_states.size();
+      summary["complete"] = c.complete;
+      summary["lts_states"] = drawn.lts_states;
+      summary["lts_transitions"] = drawn.lts_transitions;
+      summary["quotient_states"] = drawn.quotient_states;
+      summary["quotient_transitions"] = drawn.quotient_transitions;
+      summary["reduced"] = drawn.reduced;
+      if (drawn.reduced) {
+        note = fmt::format("  {} blocks: more than --max-nodes {} or --max-edges {}, so the picture shows the "
+                           "blocks nearest the initial one\n",
+                           drawn.quotient_states, options.max_nodes, options.max_edges);
+      }
+      return kExitHolds;
+    }
+    // diff
+    auto other = read_controller(options.against, options.strict, options.expansion, err);
+    if (!other) return kExitBadInput;
+    auto la = controller_loop(controller, setup->profile, mode, setup->scenario, where, err);
+    auto lb = controller_loop(*other, setup->profile, mode, setup->scenario, where, err);
+    if (!la || !lb) return kExitBadInput;
+    fe::DiffOptions dopt;
+    dopt.observe = observe;
+    dopt.max_states = max_states;
+    dopt.latencies = false;
+    const fe::DiffPart part = fe::diff_controllers(*la, *lb, dopt);
+    const reports::ControllerSide a{options.file, reports::robot_observations(part.lts_a, *la, observe)};
+    const reports::ControllerSide b{options.against, reports::robot_observations(part.lts_b, *lb, observe)};
+    auto drawn = reports::diff_view(
+        part, a, b, lo,
+        fmt::format("A = {} ({}), B = {} ({}); {}, observing {}", options.file, controller.kind(), options.against,
+                    other->kind(), inputs, observed));
+    drawing = std::move(drawn.drawing);
+    summary["against"] = options.against;
+    summary["complete"] = part.lts_a.complete && part.lts_b.complete;
+    summary["states_a"] = drawn.states_a;
+    summary["states_b"] = drawn.states_b;
+    summary["product_states"] = drawn.product_states;
+    summary["product_transitions"] = drawn.product_transitions;
+    summary["product_complete"] = drawn.product_complete;
+    summary["mismatches"] = drawn.mismatches;
+    summary["reduced"] = drawn.reduced;
+    summary["trace"] = drawn.trace.empty() ? nlohmann::json(nullptr) : nlohmann::json(drawn.trace);
+    summary["trace_side"] =
+        drawn.trace.empty() ? nlohmann::json(nullptr) : nlohmann::json(drawn.trace_side ? "B" : "A");
+    // as xpmc-diff and xpmc-report give them: a list of {equivalence, verdict}
+    summary["verdicts"] = nlohmann::json::array();
+    for (const auto& v : part.verdicts) {
+      summary["verdicts"].push_back({{"equivalence", std::string(fe::to_string(v.equivalence))}, {"verdict", verdict_text(v)}});
+    }
+    if (drawn.reduced) {
+      note = fmt::format("  the product has {} pairs and {} mismatches: more than --max-nodes {} or --max-edges {}, "
+                         "so the picture shows only {} and {} one-step neighbours\n",
+                         drawn.product_states, drawn.mismatches, options.max_nodes, options.max_edges,
+                         drawn.trace.empty() ? "the initial pair" : "the distinguishing path",
+                         drawn.trace.empty() ? "its" : "its pairs'");
+    }
+    return kExitHolds;
+  } catch (const fe::LimitExceeded& e) {
+    err << fmt::format("xpmc: {}: the trace minimisation stopped at a limit: {}\n", options.file, e.what());
+    return kExitInconclusive;
+  }
+}
+
 }  // namespace
 
 int run_render(const RenderOptions& options, std::ostream& out, std::ostream& err) {
@@ -141,15 +253,52 @@ int run_render(const RenderOptions& options, std::ostream& out, std::ostream& er
                        options.output);
     return kExitBadInput;
   }
+  // the options of the quotient and diff views, refused with the others
+  const bool lts_view = options.view == "quotient" || options.view == "diff";
+  if (options.view == "diff" && options.against.empty()) {
+    err << "xpmc: error: --view diff needs --against B, the controller to compare FILE with\n";
+    return kExitBadInput;
+  }
+  if (options.view != "diff" && !options.against.empty()) {
+    err << fmt::format("xpmc: error: --against is for --view diff, not --view {}\n", options.view);
+    return kExitBadInput;
+  }
+  if (options.view != "quotient" && !options.equivalence.empty()) {
+    err << fmt::format("xpmc: error: --equivalence is for --view quotient, not --view {}\n", options.view);
+    return kExitBadInput;
+  }
+  if (!lts_view && !options.observe.empty()) {
+    err << fmt::format("xpmc: error: --observe is for --view quotient or diff, not --view {}\n", options.view);
+    return kExitBadInput;
+  }
+  const auto equivalence = options.equivalence.empty() ? std::optional(fe::Equivalence::branching)
+                                                       : fe::parse_equivalence(options.equivalence);
+  if (!equivalence) {
+    err << fmt::format("xpmc: error: unknown equivalence '{}' (strong, branching or trace)\n", options.equivalence);
+    return kExitBadInput;
+  }
+  const auto observe = parse_observe(options.observe.empty() ? "led,motion,sent" : options.observe);
+  if (!observe) {
+    err << fmt::format("xpmc: error: --observe '{}' is not a comma list of led, motion, sent\n", options.observe);
+    return kExitBadInput;
+  }
+  const auto mode = model::parse_mode(options.mode);
+  if (!mode) {
+    err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
+    return kExitBadInput;
+  }
   auto controller = read_controller(options.file, options.strict, options.expansion, err);
   if (!controller) return kExitBadInput;
-  const auto mode = model::parse_mode(options.mode);
   const bool robot = controller->is_fsm() || options.robot || !options.profile.empty() || !options.scenario.empty();
 
   reports::Drawing drawing;
   nlohmann::json summary = {{"format", "xpmc-render"}, {"version", 1}, {"file", options.file},
                             {"view", options.view}, {"output", options.output}};
-  if (options.view == "structure") {
+  std::string note;  // a line for the text output
+  if (lts_view) {
+    const int code = draw_lts_view(options, *controller, *mode, *equivalence, *observe, drawing, summary, note, err);
+    if (code != kExitHolds) return code;
+  } else if (options.view == "structure") {
     if (controller->is_fsm()) {
       err << fmt::format("xpmc: error: {} is an FSM: draw it with --view fsm\n", options.file);
       return kExitBadInput;
@@ -320,6 +469,7 @@ int run_render(const RenderOptions& options, std::ostream& out, std::ostream& er
   } else {
     out << fmt::format("render {}: {} view, {} nodes and {} edges, written to {} ({} bytes)\n", options.file,
                        options.view, drawing.nodes.size(), drawing.edges.size(), options.output, bytes.size());
+    out << note;
     if (summary.contains("shown") && summary["shown"] != "states") {
       out << fmt::format("  {} states: more than --max-nodes {} or --max-edges {}, so the picture shows {}\n",
                          summary["states"].get<std::size_t>(), options.max_nodes, options.max_edges,

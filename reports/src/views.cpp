@@ -28,7 +28,9 @@ std::string multiset(const std::map<std::string, std::uint32_t>& counts) {
   return parts.empty() ? "(empty)" : join(parts, " ");
 }
 
-const char* fill_of(kilobot::Colour c) {
+}  // namespace
+
+const char* led_fill(kilobot::Colour c) noexcept {
   switch (c) {
     case kilobot::Colour::off: return "white";
     case kilobot::Colour::red: return "#f4a6a6";
@@ -38,8 +40,6 @@ const char* fill_of(kilobot::Colour c) {
   }
   return "white";
 }
-
-}  // namespace
 
 // ---------------------------------------------------------------------------
 
@@ -140,7 +140,7 @@ Drawing fsm_view(const kilobot::Fsm& f, const std::string& title) {
     std::vector<std::string> lines{st.name};
     if (!st.action.motion.empty()) lines.push_back(motion_text(st.action.motion));
     if (st.action.broadcast) lines.push_back(broadcast_text(*st.action.broadcast));
-    Attributes a{{"fillcolor", st.action.led ? fill_of(*st.action.led) : "white"}};
+    Attributes a{{"fillcolor", st.action.led ? led_fill(*st.action.led) : "white"}};
     if (s == f.initial) a["penwidth"] = "2";
     d.add_node(fmt::format("s{}", s), join(lines, "\n"), std::move(a));
   }

@@ -26,6 +26,9 @@
 
 namespace xpmc::reports {
 
+/// The fill of a node that shows an LED colour, the same in every view.
+const char* led_fill(kilobot::Colour c) noexcept;
+
 Drawing structure_view(const model::CompiledModel& model, const std::string& title);
 
 Drawing fsm_view(const kilobot::Fsm& fsm, const std::string& title);
