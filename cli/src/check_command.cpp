@@ -152,7 +152,10 @@ int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err)
   auto source = model::read_source_file(options.file, read_error);
   if (!source) {
     if (options.json) {
-      out << nlohmann::json{{"file", options.file}, {"status", "error"}, {"error", read_error}}.dump(2) << "\n";
+      out << nlohmann::json{{"format", "xpmc-check"}, {"version", 1}, {"file", options.file}, {"status", "error"},
+                            {"error", read_error}}
+                 .dump(2)
+          << "\n";
     } else {
       err << fmt::format("xpmc: error: {}\n", read_error);
     }
@@ -176,7 +179,9 @@ int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err)
            model::print(*expanded);
   };
   if (options.json) {
-    nlohmann::json j = {{"file", options.file},
+    nlohmann::json j = {{"format", "xpmc-check"},
+                        {"version", 1},
+                        {"file", options.file},
                         {"status", ok ? "ok" : "error"},
                         {"strict", options.strict},
                         {"errors", result.diagnostics.error_count()},

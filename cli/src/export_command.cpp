@@ -3,7 +3,10 @@
 #include <fstream>
 #include <ostream>
 
+#include <algorithm>
+
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "exit_codes.hpp"
 #include "xpmc/fsm_export/promela.hpp"
@@ -25,6 +28,8 @@ CLI::App* add_export_command(CLI::App& app, ExportOptions& options) {
                     "Label the loop head 'end': halted configurations become valid end states");
   promela->add_flag("--print-states", p.print_states,
                     "Print every configuration a step reaches (SPIN simulations; pan built with -DPRINTF)");
+  promela->add_flag("--json", p.json,
+                    "Print what was written as JSON (format xpmc-export); without -o the model is in it");
   add_expansion_options(promela, p.expansion);
   promela->callback([&options] { options.format = "promela"; });
   return cmd;
@@ -55,16 +60,42 @@ int run_export_promela(const ExportPromelaOptions& options, std::ostream& out, s
                                runnable->expansion.own_id);
   }
   const std::string text = fsm_export::to_promela(m, promela);
+  if (!options.output.empty()) {
+    std::ofstream file(options.output, std::ios::binary);
+    file << text;
+    file.close();
+    if (!file) {
+      err << fmt::format("xpmc: error: cannot write '{}'\n", options.output);
+      return kExitBadInput;
+    }
+  }
+  if (options.json) {
+    // The same fields as every --json document (docs/json.md): what was
+    // exported, how, where to and how big; the text itself when it went
+    // nowhere else, so that stdout stays one JSON document.
+    nlohmann::json doc = {
+        {"format", "xpmc-export"},
+        {"version", 1},
+        {"export", "promela"},
+        {"file", options.file},
+        {"mode", "lulu"},
+        {"expansion",
+         {{"robots", runnable->expansion.robots},
+          {"id", runnable->expansion.own_id},
+          {"wildcards", std::string(model::to_string(runnable->expansion.flavour))},
+          {"used", runnable->uses_wildcards}}},
+        {"options",
+         {{"assert", promela.assert_no_error}, {"end_label", promela.end_label}, {"print_states", promela.print_states}}},
+        {"output", options.output.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.output)},
+        {"bytes", text.size()},
+        {"lines", static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'))}};
+    if (options.output.empty()) doc["text"] = text;
+    out << doc.dump(2) << "\n";
+    return kExitHolds;
+  }
   if (options.output.empty()) {
     out << text;
     return kExitHolds;
-  }
-  std::ofstream file(options.output, std::ios::binary);
-  file << text;
-  file.close();
-  if (!file) {
-    err << fmt::format("xpmc: error: cannot write '{}'\n", options.output);
-    return kExitBadInput;
   }
   out << fmt::format("wrote {}: Promela model of {} (mode lulu)\n"
                      "check it with: spin -a {} && cc -O2 -DSAFETY -o pan pan.c && ./pan -c0\n",

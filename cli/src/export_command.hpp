@@ -20,6 +20,7 @@ struct ExportPromelaOptions {
   bool no_assert = false;
   bool end_label = false;
   bool print_states = false;
+  bool json = false;  // a summary of what was written (docs/json.md), the model in it without -o
   ExpansionOptions expansion{};
 };
 
