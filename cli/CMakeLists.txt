@@ -1,9 +1,11 @@
 add_library(xpmc_cli_commands STATIC src/check_command.cpp src/controller_input.cpp src/diff_command.cpp
             src/export_command.cpp src/model_input.cpp
-            src/render_command.cpp src/robot_trace.cpp src/simulate_command.cpp src/trace_format.cpp src/verify_command.cpp)
+            src/render_command.cpp src/report_command.cpp src/report_spec.cpp src/robot_trace.cpp src/simulate_command.cpp src/trace_format.cpp src/verify_command.cpp)
 target_include_directories(xpmc_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(xpmc_cli_commands PUBLIC xpmc::model xpmc::explorer xpmc::fsm_export xpmc::smt xpmc::reports CLI11::CLI11
                       nlohmann_json::nlohmann_json fmt::fmt PRIVATE xpmc_flags)
+# toml++ header-only: report specs (src/report_spec.cpp)
+target_include_directories(xpmc_cli_commands PRIVATE ${TOMLPLUSPLUS_INCLUDE_DIRS})
 
 add_executable(xpmc src/main.cpp)
 target_link_libraries(xpmc PRIVATE xpmc_cli_commands xpmc_flags)

@@ -10,6 +10,8 @@ endforeach()
 xpmc_module(reports
   SOURCES
     src/render.cpp
+    src/report.cpp
     src/views.cpp
-  PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction xpmc::explorer
+    src/lts_views.cpp
+  PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction xpmc::explorer xpmc::fsm_export nlohmann_json::nlohmann_json
   PRIVATE_DEPS PkgConfig::GRAPHVIZ ${XPMC_GVPLUGINS} fmt::fmt Boost::headers)

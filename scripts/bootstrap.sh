@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # One entry point for a fresh Debian machine (run as root):
-#   bash scripts/bootstrap.sh example   install, build, check and verify the segregation example
+#   bash scripts/bootstrap.sh example   install, build, check and verify the segregation example, and
+#                                       write its report (build/segregation-report.html)
 #   bash scripts/bootstrap.sh test      install, build with ASan+UBSan, run every test, then check
 #                                       the example's results with a release build
 # Packages come from scripts/debian-packages.txt and are installed only when
@@ -33,15 +34,18 @@ case "$mode" in
     cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF >/dev/null
     cmake --build build/release -j "$jobs"
     build/release/cli/xpmc check examples/segregation.lulu
+    # The report: every property of examples/segregation.props checked, the
+    # colony compared with the paper's FSM, one HTML page (docs/report.md).
     # Exit code 1: three properties of the example are violated on purpose
     # (README, "The segregation controller"); anything else is a failure.
     status=0
-    build/release/cli/xpmc verify examples/segregation.lulu --props examples/segregation.props || status=$?
+    build/release/cli/xpmc report examples/segregation.report.toml -o build/segregation-report.html || status=$?
     if [ "$status" -ne 1 ]; then
-      echo "bootstrap: xpmc verify exited with $status; the example expects 1 (three violations on purpose)" >&2
+      echo "bootstrap: xpmc report exited with $status; the example expects 1 (three violations on purpose)" >&2
       exit 1
     fi
-    echo "bootstrap: done; the three VIOLATED verdicts above are the example's deliberate ones (README)" >&2
+    echo "bootstrap: done; the three violated properties above are the example's deliberate ones (README)." >&2
+    echo "bootstrap: the report is build/segregation-report.html" >&2
     ;;
   test)
     install_packages
@@ -50,10 +54,11 @@ case "$mode" in
     cmake --build build/test -j "$jobs"
     ctest --test-dir build/test --output-on-failure -j "$jobs"
     # The README's main job, whose swarm runs are too slow under the
-    # sanitizers: built for release, every verdict and figure checked.
+    # sanitizers: built for release, every verdict and figure checked, and
+    # its report loaded in headless Chromium (screenshot in build/artifacts).
     cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF >/dev/null
     cmake --build build/release -j "$jobs" --target xpmc
-    python3 scripts/check_example.py build/release/cli/xpmc
+    python3 scripts/check_example.py build/release/cli/xpmc build/artifacts
     ;;
   *)
     echo "usage: bash scripts/bootstrap.sh example|test" >&2

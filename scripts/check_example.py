@@ -1,12 +1,18 @@
 #!/usr/bin/env python3
-"""Runs the README's main job (xpmc verify on the segregation example) and
-checks every verdict, latency and state count it reports against the
-figures established for it (docs/segregation.md, README). The %robot
-section's figures are also pinned by tests/explorer/segregation_test.cpp;
-the swarm sections take too long under the sanitizers, so this script runs
-them with a release build: `python3 scripts/check_example.py build/release/cli/xpmc`.
+"""Runs the README's main job (xpmc report on the segregation example) and
+checks every verdict, latency and state count of its xpmc-verify document
+against the figures established for it (docs/segregation.md, README), then
+loads the HTML report in headless Chromium (tests/browser/check_html.py):
+no console error, the properties table, every picture drawn, a screenshot
+kept. The %robot section's figures are also pinned by
+tests/explorer/segregation_test.cpp; the swarm sections take too long under
+the sanitizers, so this script runs them with a release build:
+`python3 scripts/check_example.py build/release/cli/xpmc [ARTIFACTS_DIR]`.
 """
 import json
+import os
+import pathlib
+import shutil
 import subprocess
 import sys
 
@@ -56,12 +62,19 @@ PROPERTIES = {
 
 def main():
     xpmc = sys.argv[1] if len(sys.argv) > 1 else "build/release/cli/xpmc"
-    run = subprocess.run([xpmc, "verify", "examples/segregation.lulu", "--props", "examples/segregation.props",
-                          "--json", "--no-progress"], capture_output=True, text=True)
+    artifacts = pathlib.Path(sys.argv[2] if len(sys.argv) > 2 else "build/artifacts")
+    artifacts.mkdir(parents=True, exist_ok=True)
+    page = artifacts / "segregation-report.html"
+    document = artifacts / "segregation-verify.json"
+    run = subprocess.run([xpmc, "report", "examples/segregation.report.toml", "-o", str(page),
+                          "--verify-json", str(document)], capture_output=True, text=True)
     problems = []
     if run.returncode != 1:
         problems.append(f"exit code {run.returncode}, expected 1 (three properties are violated on purpose)")
-    doc = json.loads(run.stdout)
+    if run.returncode not in (0, 1):
+        print(f"check_example: xpmc report failed ({run.returncode}):\n{run.stderr}", file=sys.stderr)
+        return 1
+    doc = json.loads(document.read_text())
     runs = doc["runs"]
     if len(runs) != len(RUNS):
         problems.append(f"{len(runs)} runs, expected {len(RUNS)}")
@@ -96,13 +109,38 @@ def main():
     for name in PROPERTIES:
         if name not in seen:
             problems.append(f"missing property {name}")
+    problems += check_page(page, len(doc["properties"]), artifacts / "segregation-report.png")
     if problems:
         print("check_example: the main job's results differ:", file=sys.stderr)
         for p in problems:
             print("  " + p, file=sys.stderr)
         return 1
-    print(f"check_example: {len(PROPERTIES)} verdicts, their latencies and {len(RUNS)} runs' state counts as expected")
+    print(f"check_example: {len(PROPERTIES)} verdicts, their latencies and {len(RUNS)} runs' state counts as "
+          f"expected; the report {page} loads cleanly in Chromium")
     return 0
+
+
+def check_page(page, properties, screenshot):
+    """The report in a real browser: every property a row, every picture
+    drawn (the structure, each counterexample and finding, the FSM), no
+    console error. Without Chromium this is skipped, except under CI."""
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if not chromium:
+        if os.environ.get("CI", "") not in ("", "0", "false"):
+            return ["chromium is missing (Debian package chromium): the report cannot be checked in a browser"]
+        print("check_example: chromium not found; the report's browser check is skipped", file=sys.stderr)
+        return []
+    checker = pathlib.Path(__file__).resolve().parent.parent / "tests" / "browser" / "check_html.py"
+    run = subprocess.run([sys.executable, str(checker), str(page), "--chromium", chromium,
+                          "--expect-selector", f"table#properties tr:{properties + 1}",
+                          "--expect-selector", "section#counterexamples article:3",
+                          "--expect-selector", "section#diff figure svg:2",
+                          "--expect-svgs", "8", "--screenshot", str(screenshot), "--timeout", "120"],
+                         capture_output=True, text=True)
+    print(run.stdout, end="")
+    if run.returncode != 0:
+        return [f"the report's browser check failed ({run.returncode}):\n{run.stdout}{run.stderr}"]
+    return []
 
 
 if __name__ == "__main__":

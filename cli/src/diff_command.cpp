@@ -3,7 +3,6 @@
 #include <filesystem>
 #include <fstream>
 #include <ostream>
-#include <sstream>
 #include <tuple>
 
 #include <fmt/format.h>
@@ -189,32 +188,13 @@ void print_part(const fe::DiffPart& p, const ControllerInput& a, const Controlle
   }
 }
 
-std::optional<fe::Observe> parse_observe(const std::string& text) {
-  fe::Observe o{false, false, false};
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (item == "led") {
-      o.led = true;
-    } else if (item == "motion") {
-      o.motion = true;
-    } else if (item == "sent") {
-      o.sent = true;
-    } else {
-      return std::nullopt;
-    }
-  }
-  if (!o.led && !o.motion && !o.sent) return std::nullopt;
-  return o;
-}
-
 }  // namespace
 
-int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
+std::optional<DiffRun> compute_diff(const DiffOptions& options, std::ostream& err) {
   const auto mode = model::parse_mode(options.mode);
   if (!mode) {
     err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
-    return kExitBadInput;
+    return std::nullopt;
   }
   fe::DiffOptions diff;
   diff.max_states = static_cast<std::size_t>(options.max_states);
@@ -222,7 +202,7 @@ int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
   auto observe = parse_observe(options.observe);
   if (!observe) {
     err << fmt::format("xpmc: error: --observe '{}' is not a comma list of led, motion, sent\n", options.observe);
-    return kExitBadInput;
+    return std::nullopt;
   }
   diff.observe = *observe;
   if (!options.equivalences.empty()) {
@@ -235,23 +215,23 @@ int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
       auto parsed = fe::parse_equivalence(e);
       if (!parsed) {
         err << fmt::format("xpmc: error: unknown equivalence '{}' (strong, branching, trace or all)\n", e);
-        return kExitBadInput;
+        return std::nullopt;
       }
       if (std::find(diff.equivalences.begin(), diff.equivalences.end(), *parsed) == diff.equivalences.end()) {
         diff.equivalences.push_back(*parsed);
       }
     }
   }
-  auto a = read_controller(options.a, options.strict, options.expansion, err);
-  auto b = read_controller(options.b, options.strict, options.expansion, err);
-  if (!a || !b) return kExitBadInput;
-  auto setup = read_robot_setup(options.profile, options.scenario, err);
-  if (!setup) return kExitBadInput;
-  if (setup->scenario.swarm()) {
-    err << fmt::format("xpmc: error: {}: diff compares one robot's controllers; this scenario is a swarm\n",
-                       options.scenario);
-    return kExitBadInput;
-  }
+  DiffRun run;
+  run.latencies = diff.latencies;
+  run.a = read_controller(options.a, options.strict, options.expansion, err);
+  run.b = read_controller(options.b, options.strict, options.expansion, err);
+  if (!run.a || !run.b) return std::nullopt;
+  const auto& a = run.a;
+  const auto& b = run.b;
+  auto setup = read_one_robot_setup(options.profile, options.scenario,
+                                    "diff compares one robot's controllers; this scenario is a swarm", err);
+  if (!setup) return std::nullopt;
 
   // The parts: the loops as given, then each assumption.
   struct Assumed {
@@ -268,73 +248,85 @@ int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
       assumed.push_back(std::move(s));
       continue;
     }
-    auto other = read_robot_setup(options.profile, what, err);
-    if (!other) return kExitBadInput;
-    if (other->scenario.swarm()) {
-      err << fmt::format("xpmc: error: {}: an assumption is a scenario for one robot, not a swarm\n", what);
-      return kExitBadInput;
-    }
+    auto other =
+        read_one_robot_setup(options.profile, what, "an assumption is a scenario for one robot, not a swarm", err);
+    if (!other) return std::nullopt;
     assumed.push_back({fmt::format("the scenario {}", what), other->scenario, std::move(other->scenario_file)});
   }
 
-  std::vector<fe::DiffPart> parts;
   for (const auto& as : assumed) {
-    model::Diagnostics d;
-    kilobot::RobotLoop la(a->controller(), setup->profile, *mode, as.scenario, d);
-    kilobot::RobotLoop lb(b->controller(), setup->profile, *mode, as.scenario, d);
     const model::SourceFile* where = as.file ? as.file.get() : setup->scenario_file.get();
-    if (where) {
-      err << model::render(d, *where);
-    } else {
-      for (const auto& x : d.all()) err << fmt::format("xpmc: {}: {}\n", x.code, x.message);
-    }
-    if (d.has_errors()) return kExitBadInput;
-    fe::DiffPart part = fe::diff_controllers(la, lb, diff);
+    auto la = controller_loop(*a, setup->profile, *mode, as.scenario, where, err);
+    auto lb = controller_loop(*b, setup->profile, *mode, as.scenario, where, err);
+    if (!la || !lb) return std::nullopt;
+    fe::DiffPart part = fe::diff_controllers(*la, *lb, diff);
     part.assumption = as.label;
-    if (!options.write_lts.empty() && as.label.empty()) {
-      std::error_code ec;
-      std::filesystem::create_directories(options.write_lts, ec);
-      auto write = [&](const std::string& name, const fe::Lts& lts) {
-        std::ofstream f(std::filesystem::path(options.write_lts) / name);
-        fe::write_aut(f, lts);
-        if (!f) {
-          err << fmt::format("xpmc: error: cannot write {}/{}\n", options.write_lts, name);
-          return false;
-        }
-        return true;
-      };
-      for (auto [side, lts, size] : {std::tuple{"a", &part.lts_a, &part.a}, std::tuple{"b", &part.lts_b, &part.b}}) {
-        if (!write(fmt::format("{}.aut", side), lts->lts)) return kExitBadInput;
-        for (const auto& m : size->minimised) {
-          if (m.quotient && !write(fmt::format("{}.{}.aut", side, fe::to_string(m.equivalence)), *m.quotient)) {
-            return kExitBadInput;
-          }
-        }
-      }
+    run.parts.push_back(std::move(part));
+    if (!run.loop_a) {  // the loops as given, for what their states show
+      run.loop_a = std::move(la);
+      run.loop_b = std::move(lb);
     }
-    parts.push_back(std::move(part));
   }
+  return run;
+}
 
-  // The verdict: the loops as given.
+nlohmann::json diff_document(const DiffRun& run, const DiffOptions& options) {
+  nlohmann::json j;
+  j["format"] = "xpmc-diff";
+  j["version"] = 1;
+  j["a"] = {{"controller", run.a->spec}, {"kind", run.a->kind()}};
+  j["b"] = {{"controller", run.b->spec}, {"kind", run.b->kind()}};
+  j["observe"] = options.observe;
+  j["scenario"] = options.scenario.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.scenario);
+  j["parts"] = nlohmann::json::array();
+  for (const auto& p : run.parts) j["parts"].push_back(part_json(p));
+  return j;
+}
+
+int diff_exit_code(const DiffRun& run) {
   bool different = false, inconclusive = false;
-  for (const auto& v : parts[0].verdicts) {
+  for (const auto& v : run.parts.at(0).verdicts) {
     if (v.inconclusive) {
       inconclusive = true;
     } else if (!v.equivalent) {
       different = true;
     }
   }
+  if (different) return kExitViolated;
+  return inconclusive ? kExitInconclusive : kExitHolds;
+}
+
+int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
+  auto computed = compute_diff(options, err);
+  if (!computed) return kExitBadInput;
+  const DiffRun& run = *computed;
+  const auto& parts = run.parts;
+  const auto& a = run.a;
+  const auto& b = run.b;
+  if (!options.write_lts.empty()) {
+    const fe::DiffPart& part = parts[0];
+    std::error_code ec;
+    std::filesystem::create_directories(options.write_lts, ec);
+    auto write = [&](const std::string& name, const fe::Lts& lts) {
+      std::ofstream f(std::filesystem::path(options.write_lts) / name);
+      fe::write_aut(f, lts);
+      if (!f) {
+        err << fmt::format("xpmc: error: cannot write {}/{}\n", options.write_lts, name);
+        return false;
+      }
+      return true;
+    };
+    for (auto [side, lts, size] : {std::tuple{"a", &part.lts_a, &part.a}, std::tuple{"b", &part.lts_b, &part.b}}) {
+      if (!write(fmt::format("{}.aut", side), lts->lts)) return kExitBadInput;
+      for (const auto& m : size->minimised) {
+        if (m.quotient && !write(fmt::format("{}.{}.aut", side, fe::to_string(m.equivalence)), *m.quotient)) {
+          return kExitBadInput;
+        }
+      }
+    }
+  }
   if (options.json) {
-    nlohmann::json j;
-    j["format"] = "xpmc-diff";
-    j["version"] = 1;
-    j["a"] = {{"controller", a->spec}, {"kind", a->kind()}};
-    j["b"] = {{"controller", b->spec}, {"kind", b->kind()}};
-    j["observe"] = options.observe;
-    j["scenario"] = options.scenario.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.scenario);
-    j["parts"] = nlohmann::json::array();
-    for (const auto& p : parts) j["parts"].push_back(part_json(p));
-    out << j.dump(2) << "\n";
+    out << diff_document(run, options).dump(2) << "\n";
   } else {
     out << fmt::format("xpmc diff: A = {} ({}), B = {} ({})\n", a->spec, a->kind(), b->spec, b->kind());
     out << fmt::format("observing {}; inputs: {}\n", options.observe,
@@ -344,7 +336,7 @@ int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
           << (parts[i].assumption.empty() ? std::string("as given:")
                                            : fmt::format("assuming {}:", parts[i].assumption))
           << "\n";
-      print_part(parts[i], *a, *b, diff.latencies, out);
+      print_part(parts[i], *a, *b, run.latencies, out);
       if (i == 0) continue;
       for (std::size_t k = 0; k < parts[i].verdicts.size(); ++k) {
         const auto& before = parts[0].verdicts[k];
@@ -356,8 +348,7 @@ int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
       }
     }
   }
-  if (different) return kExitViolated;
-  return inconclusive ? kExitInconclusive : kExitHolds;
+  return diff_exit_code(run);
 }
 
 }  // namespace xpmc::cli

@@ -9,12 +9,17 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
+#include "controller_input.hpp"
 #include "model_input.hpp"
+#include "xpmc/fsm_export/controller_diff.hpp"
 
 namespace xpmc::cli {
 
@@ -35,6 +40,27 @@ struct DiffOptions {
 };
 
 CLI::App* add_diff_command(CLI::App& app, DiffOptions& options);
+
+/// A comparison made: the two controllers, one part per assumption (the
+/// loops as given first), and the loops of that first part.
+struct DiffRun {
+  std::unique_ptr<ControllerInput> a, b;
+  std::vector<fsm_export::DiffPart> parts;
+  std::unique_ptr<kilobot::RobotLoop> loop_a, loop_b;
+  bool latencies = true;
+};
+
+/// Compares as `options` say, writing nothing; on bad input a message on
+/// `err` and nothing.
+std::optional<DiffRun> compute_diff(const DiffOptions& options, std::ostream& err);
+
+/// The `xpmc-diff` document of a comparison (docs/json.md).
+nlohmann::json diff_document(const DiffRun& run, const DiffOptions& options);
+
+/// 0 equivalent under every equivalence checked (the loops as given), 1
+/// not equivalent under one, 3 none says "not equivalent" but one is
+/// inconclusive.
+int diff_exit_code(const DiffRun& run);
 
 /// Exit code: 0 equivalent under every equivalence checked (with the
 /// loops as given), 1 not equivalent under one, 2 bad input, 3 none says

@@ -8,6 +8,7 @@
 #include "exit_codes.hpp"
 #include "export_command.hpp"
 #include "render_command.hpp"
+#include "report_command.hpp"
 #include "simulate_command.hpp"
 #include "verify_command.hpp"
 
@@ -28,6 +29,8 @@ int main(int argc, char** argv) {
   CLI::App* export_cmd = xpmc::cli::add_export_command(app, export_options);
   xpmc::cli::RenderOptions render;
   CLI::App* render_cmd = xpmc::cli::add_render_command(app, render);
+  xpmc::cli::ReportOptions report;
+  CLI::App* report_cmd = xpmc::cli::add_report_command(app, report);
 
   try {
     app.parse(argc, argv);
@@ -47,5 +50,6 @@ int main(int argc, char** argv) {
   if (diff_cmd->parsed()) return xpmc::cli::run_diff(diff, std::cout, std::cerr);
   if (export_cmd->parsed()) return xpmc::cli::run_export(export_options, std::cout, std::cerr);
   if (render_cmd->parsed()) return xpmc::cli::run_render(render, std::cout, std::cerr);
+  if (report_cmd->parsed()) return xpmc::cli::run_report(report, std::cout, std::cerr);
   return xpmc::cli::kExitBadInput;
 }

@@ -1,5 +1,6 @@
 pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)  # reading SVG back (tests/reports/svg_testing.hpp)
-xpmc_test(cli_test SOURCES check_command_test.cpp diff_command_test.cpp render_command_test.cpp simulate_command_test.cpp
+xpmc_test(cli_test SOURCES check_command_test.cpp diff_command_test.cpp render_command_test.cpp report_command_test.cpp
+                          simulate_command_test.cpp
                           verify_command_test.cpp verify_robot_test.cpp verify_smt_test.cpp
           LIBS xpmc_cli_commands nlohmann_json::nlohmann_json PkgConfig::LIBXML2)
 
