@@ -274,6 +274,8 @@ nlohmann::json diff_document(const DiffRun& run, const DiffOptions& options) {
   nlohmann::json j;
   j["format"] = "xpmc-diff";
   j["version"] = 1;
+  const int code = diff_exit_code(run);
+  j["result"] = code == kExitViolated ? "not equivalent" : code == kExitInconclusive ? "inconclusive" : "equivalent";
   j["a"] = {{"controller", run.a->spec}, {"kind", run.a->kind()}};
   j["b"] = {{"controller", run.b->spec}, {"kind", run.b->kind()}};
   j["observe"] = options.observe;

@@ -319,6 +319,7 @@ nlohmann::json swarm_trace_json(const SwarmTrace& t, const kilobot::SwarmLoop& s
       } else {
         j["choices"] =
             rec.status == model::StepStatus::halted ? nlohmann::json::array() : choices_json(loop.model(), rec.choice);
+        if (rec.status == model::StepStatus::error) j["error"] = error_json(loop.model(), rec.error);
       }
       j["configuration"] = loop.controller_text(after);
       j["led"] = kilobot::to_string(static_cast<kilobot::Colour>(after[loop.led_word()]));

@@ -717,6 +717,8 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
         doc["robot"] = {{"profile", run.context.profile.empty() ? std::string("kilobot") : run.context.profile},
                         {"scenario", run.context.scenario.empty() ? nlohmann::json(nullptr)
                                                                   : nlohmann::json(run.context.scenario)},
+                        {"delivery", std::string(kilobot::to_string(
+                                         setup->scenario.delivery.value_or(setup->profile.delivery)))},
                         {"swarm", swarm_system != nullptr}};
       }
       doc["engine"] = "smt";
