@@ -351,6 +351,12 @@ struct Page {
   }
 };
 
+// A run's exploration, or null for an SMT-only run (no exploration).
+const json* exploration_of(const json& run) {
+  const auto it = run.find("exploration");
+  return it != run.end() && it->is_object() ? &*it : nullptr;
+}
+
 // Where a run checked its properties, in words.
 std::string run_where(const json& run) {
   const auto it = run.find("robot");
@@ -504,7 +510,7 @@ void properties_section(Page& page, const json& verify) {
   std::size_t i = 0;
   for (const auto& run : runs) {
     const std::string where = run_where(run);
-    const json* exploration = run.contains("exploration") ? &run.at("exploration") : nullptr;
+    const json* exploration = exploration_of(run);
     for (const auto& p : run.at("properties")) {
       const std::string verdict = str(p, "verdict");
       std::string states = exploration ? (*exploration).at("states").dump() : "";
@@ -547,7 +553,7 @@ void explorations_section(Page& page, const json& verify) {
   std::size_t k = 0;
   for (const auto& run : verify.at("runs")) {
     const std::string delivery = run.contains("robot") && run["robot"].is_object() ? str(run["robot"], "delivery") : "";
-    if (!run.contains("exploration")) {
+    if (!exploration_of(run)) {
       page.html += fmt::format("<tr><td class=\"num\">{}</td><td>{}</td><td>{}</td><td colspan=\"8\">SMT only: no "
                                "exploration</td><td class=\"num\">{}</td></tr>\n",
                                k, html_escape(run_where(run)), html_escape(delivery), run.at("properties").size());
@@ -750,7 +756,7 @@ std::string html_report(const ReportInput& in) {
   std::size_t holds = 0, violated = 0, open = 0, runs = 0, states = 0;
   for (const auto& run : v.at("runs")) {
     ++runs;
-    if (run.contains("exploration")) states += run["exploration"].at("states").get<std::size_t>();
+    if (const json* e = exploration_of(run)) states += e->at("states").get<std::size_t>();
     for (const auto& p : run.at("properties")) {
       const std::string verdict = str(p, "verdict");
       holds += verdict == "holds";

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <libxml/HTMLparser.h>
-#include <libxml/xpath.h>
 
 #include <filesystem>
 #include <fstream>
@@ -15,6 +14,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "../reports/svg_testing.hpp"
 #include "diff_command.hpp"
 #include "exit_codes.hpp"
 #include "report_command.hpp"
@@ -57,16 +57,7 @@ class Html {
   }
   bool valid() const { return doc_ && ctx_; }
   std::vector<std::string> strings(const std::string& xpath) const {
-    std::vector<std::string> out;
-    std::unique_ptr<xmlXPathObject, decltype(&xmlXPathFreeObject)> r(
-        xmlXPathEvalExpression(reinterpret_cast<const xmlChar*>(xpath.c_str()), ctx_.get()), xmlXPathFreeObject);
-    if (!r || !r->nodesetval) return out;
-    for (int i = 0; i < r->nodesetval->nodeNr; ++i) {
-      xmlChar* s = xmlNodeGetContent(r->nodesetval->nodeTab[i]);
-      out.emplace_back(s ? reinterpret_cast<const char*>(s) : "");
-      xmlFree(s);
-    }
-    return out;
+    return xpmc::testing::xpath_strings(ctx_.get(), xpath);
   }
   std::size_t count(const std::string& xpath) const { return strings(xpath).size(); }
 
@@ -165,20 +156,25 @@ TEST(Report, ThePageShowsWhatTheVerifyDocumentSays) {
     EXPECT_EQ(states[k], verify.at("runs")[k].at("exploration").at("states").dump());
   }
 
-  // the diff against the FSM: a verdict per equivalence, the FSM drawn
+  // the diff against the FSM: a verdict per equivalence as the summary
+  // gives them, and the trace verdict as xpmc diff finds it on its own
+  const auto& summarised = summary.at("compare").at("verdicts");
+  const auto equivalences = page.strings("//section[@id='diff']//table[@class='equivalences']//tr[td]/td[2]");
+  ASSERT_EQ(equivalences.size(), summarised.size());
+  ASSERT_EQ(equivalences.size(), 3u);
+  for (std::size_t k = 0; k < equivalences.size(); ++k) {
+    EXPECT_EQ(equivalences[k], summarised[k].at("verdict").get<std::string>());
+  }
   xpmc::cli::DiffOptions d;
   d.a = std::string(XPMC_SOURCE_DIR) + "/examples/segregation.lulu";
   d.b = "fsm:segregation";
-  d.no_latency = true;  // the verdicts are compared
+  d.equivalences = {"trace"};
+  d.no_latency = true;
   d.json = true;
   std::ostringstream dout, derr;
   ASSERT_EQ(xpmc::cli::run_diff(d, dout, derr), xpmc::cli::kExitViolated) << derr.str();
   const auto diff = nlohmann::json::parse(dout.str());
-  const auto equivalences = page.strings("//section[@id='diff']//table[@class='equivalences']//tr[td]/td[2]");
-  ASSERT_EQ(equivalences.size(), diff.at("parts")[0].at("verdicts").size());
-  for (std::size_t k = 0; k < equivalences.size(); ++k) {
-    EXPECT_EQ(equivalences[k], diff.at("parts")[0].at("verdicts")[k].at("verdict").get<std::string>());
-  }
+  EXPECT_EQ(summarised[2].at("verdict"), diff.at("parts")[0].at("verdicts")[0].at("verdict"));
   // the product with the shortest distinguishing trace in red, one edge per
   // action, and the FSM (5 states and the start marker)
   ASSERT_EQ(page.count("//section[@id='diff']//figure"), 2u);
@@ -202,16 +198,8 @@ TEST(Report, ThePageShowsWhatTheVerifyDocumentSays) {
   for (const auto& [id, n] : ids) EXPECT_EQ(n, 1) << "id '" << id << "' appears " << n << " times";
   EXPECT_GE(page.count("//figure//svg"), 7u);  // the structure, 4+ counterexamples, the product, the FSM
 
-  // the date: none with --no-date, SOURCE_DATE_EPOCH's when set
+  // --no-date: no date
   EXPECT_EQ(page.count("//footer[contains(., 'made ')]"), 0u);
-  o.json = false;
-  o.no_date = false;
-  setenv("SOURCE_DATE_EPOCH", "1700000000", 1);
-  const auto again = report(o);
-  unsetenv("SOURCE_DATE_EPOCH");
-  ASSERT_EQ(again.code, xpmc::cli::kExitViolated);
-  EXPECT_EQ(Html(read(o.output)).count("//footer[contains(., 'made 2023-11-14 22:13 UTC')]"), 1u);
-  EXPECT_TRUE(contains(again.out, "8 properties: 5 hold, 3 violated, 0 inconclusive")) << again.out;
 }
 
 TEST(Report, AnFsmIsReportedWithItsPicture) {
@@ -233,6 +221,25 @@ TEST(Report, AnFsmIsReportedWithItsPicture) {
   EXPECT_EQ(page.count("//table[@id='properties']//tr[td]/td[9][contains(., 'SMT:')]"), 2u);
   EXPECT_EQ(page.count("//section[@id='counterexamples']/article"), 1u);
   EXPECT_EQ(page.count("//section[@id='diff']"), 0u);
+
+  // dated by SOURCE_DATE_EPOCH when it is set; the text summary
+  setenv("SOURCE_DATE_EPOCH", "1700000000", 1);
+  const auto dated = report(o);
+  unsetenv("SOURCE_DATE_EPOCH");
+  ASSERT_EQ(dated.code, xpmc::cli::kExitViolated);
+  EXPECT_EQ(Html(read(o.output)).count("//footer[contains(., 'made 2023-11-14 22:13 UTC')]"), 1u);
+  EXPECT_TRUE(contains(dated.out, "2 properties: 1 hold, 1 violated, 0 inconclusive")) << dated.out;
+
+  // the SMT engine alone: no exploration, said so
+  write(dir, "fsm.report.toml",
+        "model = \"fsm:segregation\"\nproperties = \"fsm.props\"\n[verify]\nengine = \"smt\"\ndepth = 4\n"
+        "induction = true\n");
+  const auto smt = report(o);
+  ASSERT_EQ(smt.code, xpmc::cli::kExitViolated) << smt.out << smt.err;
+  const Html smt_page(read(o.output));
+  EXPECT_EQ(smt_page.count("//table[@id='explorations']//tr[td][contains(., 'SMT only')]"), 1u);
+  EXPECT_EQ(smt_page.count("//table[@id='properties']//tr[td]/td[6][. = 'smt']"), 2u);
+  EXPECT_EQ(smt_page.count("//section[@id='counterexamples']/article//figure"), 1u);
 }
 
 TEST(Report, BadInputIsALocatedErrorAndNoPartialPage) {

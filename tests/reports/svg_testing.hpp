@@ -14,6 +14,22 @@
 
 namespace xpmc::testing {
 
+/// The string values of what `xpath` selects in a parsed document
+/// (elements: their text); nothing without a context.
+inline std::vector<std::string> xpath_strings(xmlXPathContext* ctx, const std::string& xpath) {
+  std::vector<std::string> out;
+  if (!ctx) return out;
+  std::unique_ptr<xmlXPathObject, decltype(&xmlXPathFreeObject)> r(
+      xmlXPathEvalExpression(reinterpret_cast<const xmlChar*>(xpath.c_str()), ctx), xmlXPathFreeObject);
+  if (!r || !r->nodesetval) return out;
+  for (int i = 0; i < r->nodesetval->nodeNr; ++i) {
+    xmlChar* s = xmlNodeGetContent(r->nodesetval->nodeTab[i]);
+    out.emplace_back(s ? reinterpret_cast<const char*>(s) : "");
+    xmlFree(s);
+  }
+  return out;
+}
+
 class Svg {
  public:
   /// Parses `text`; valid() is false when it is no well-formed SVG.
@@ -36,19 +52,7 @@ class Svg {
   std::size_t edges() const { return count("//s:g[@class='edge']"); }
   std::size_t clusters() const { return count("//s:g[@class='cluster']"); }
   /// The string values of what `xpath` selects (elements: their text).
-  std::vector<std::string> strings(const std::string& xpath) const {
-    std::vector<std::string> out;
-    if (!ctx_) return out;
-    std::unique_ptr<xmlXPathObject, decltype(&xmlXPathFreeObject)> r(
-        xmlXPathEvalExpression(reinterpret_cast<const xmlChar*>(xpath.c_str()), ctx_.get()), xmlXPathFreeObject);
-    if (!r || !r->nodesetval) return out;
-    for (int i = 0; i < r->nodesetval->nodeNr; ++i) {
-      xmlChar* s = xmlNodeGetContent(r->nodesetval->nodeTab[i]);
-      out.emplace_back(s ? reinterpret_cast<const char*>(s) : "");
-      xmlFree(s);
-    }
-    return out;
-  }
+  std::vector<std::string> strings(const std::string& xpath) const { return xpath_strings(ctx_.get(), xpath); }
 
  private:
   struct DocFree {
