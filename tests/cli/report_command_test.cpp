@@ -48,28 +48,12 @@ Run report(const xpmc::cli::ReportOptions& o) {
 
 // An HTML page parsed by libxml2 (HTML 4 rules: inline <svg> elements are
 // kept as elements, their names lower-cased, without namespaces).
-class Html {
+class Html : public xpmc::testing::XmlQuery {
  public:
   explicit Html(const std::string& text)
-      : doc_(htmlReadMemory(text.data(), static_cast<int>(text.size()), "report.html", "utf-8",
-                            HTML_PARSE_NONET | HTML_PARSE_NOERROR | HTML_PARSE_NOWARNING)) {
-    if (doc_) ctx_.reset(xmlXPathNewContext(doc_.get()));
-  }
+      : XmlQuery(htmlReadMemory(text.data(), static_cast<int>(text.size()), "report.html", "utf-8",
+                                HTML_PARSE_NONET | HTML_PARSE_NOERROR | HTML_PARSE_NOWARNING)) {}
   bool valid() const { return doc_ && ctx_; }
-  std::vector<std::string> strings(const std::string& xpath) const {
-    return xpmc::testing::xpath_strings(ctx_.get(), xpath);
-  }
-  std::size_t count(const std::string& xpath) const { return strings(xpath).size(); }
-
- private:
-  struct DocFree {
-    void operator()(xmlDoc* d) const { xmlFreeDoc(d); }
-  };
-  struct CtxFree {
-    void operator()(xmlXPathContext* c) const { xmlXPathFreeContext(c); }
-  };
-  std::unique_ptr<xmlDoc, DocFree> doc_;
-  std::unique_ptr<xmlXPathContext, CtxFree> ctx_;
 };
 
 TEST(Report, ThePageShowsWhatTheVerifyDocumentSays) {
