@@ -9,4 +9,23 @@ xpmc_module(fsm_export
     src/compare.cpp
     src/controller_lts.cpp
     src/controller_diff.cpp
+    src/firmware.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/firmware_runtime_files.cpp
   PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction Boost::headers)
+
+# The firmware runtime's C files, carried in the binary for xpmc export firmware.
+set(XPMC_FIRMWARE_RUNTIME_FILES
+    ${CMAKE_CURRENT_SOURCE_DIR}/runtime/xpmc_runtime.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/runtime/xpmc_runtime.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/runtime/xpmc_kilobot.c
+    ${CMAKE_CURRENT_SOURCE_DIR}/runtime/kilolib.h)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/firmware_runtime_files.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/firmware_runtime_files.cpp
+          -DNAMESPACE=xpmc::fsm_export::detail -DFUNCTION=embedded_runtime_files
+          "-DFILES=${XPMC_FIRMWARE_RUNTIME_FILES}" -P ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  DEPENDS ${XPMC_FIRMWARE_RUNTIME_FILES} ${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  COMMENT "Embedding the firmware runtime"
+  VERBATIM)
+# xxHash header-only (the model hash in the stamp)
+target_include_directories(xpmc_fsm_export PRIVATE ${XXHASH_INCLUDE_DIRS})

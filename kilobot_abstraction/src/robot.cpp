@@ -348,15 +348,9 @@ void RobotLoop::add_arriving(ObjectId object) {
   injections_.push_back({Injection::kMessage, object});
 }
 
-// One tick for one input (semantics.md section 7, steps 1 to 5); `memory`
-// is the scenario's memory after this tick.
-void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& input,
-                     std::span<const std::uint32_t> memory, Out out) {
-  if (fsm_) {
-    const std::uint32_t sent_begin = sent_word(0);
-    react(state, input, state.subspan(sent_begin, sendable_.size()), memory, out);
-    return;
-  }
+// Steps 1 to 3 of a tick into scratch_: the messages, the input module's
+// answers, END. Returns the message sent after the tick, per sendable object.
+std::vector<std::uint32_t> RobotLoop::prepare(std::span<const std::uint32_t> state, const TickInput& input) {
   const auto& m = *model_;
   std::copy(state.begin(), state.begin() + base_, scratch_.words.begin());
   // 1. messages: each object received increments in_global_env
@@ -383,6 +377,76 @@ void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& inpu
     }
     for (ObjectId o = 0; o < m.objects().size(); ++o) scratch_.words[m.env_word(m.out_global_env(), o)] = 0;
   }
+  return sent;
+}
+
+// Step 5, the output module: the objects of the motion and LED agents, in
+// slot order, the last one that means something winning; without one the
+// motors and the LED keep what they had.
+void RobotLoop::outputs(std::span<const std::uint32_t> words, std::uint32_t& led, std::uint32_t& motion) const {
+  const auto& m = *model_;
+  auto scan = [&](std::int32_t agent, const auto& table, std::uint32_t& value) {
+    if (agent < 0) return;
+    const auto& a = m.agents()[static_cast<std::uint32_t>(agent)];
+    for (std::uint32_t k = 0; k < a.capacity; ++k) {
+      for (const auto& [object, meaning] : table) {
+        if (words[a.first_slot + k] == object) value = static_cast<std::uint32_t>(meaning);
+      }
+    }
+  };
+  scan(motion_agent_, motion_objects_, motion);
+  scan(led_agent_, led_objects_, led);
+}
+
+model::StepStatus RobotLoop::random_tick(std::span<const std::uint32_t> state, const TickInput& input,
+                                         model::Random& random, std::vector<std::uint32_t>& next,
+                                         TickRecord& record) {
+  if (fsm_) throw std::logic_error("random_tick runs a colony's loop, not an FSM's");
+  if (words_ != sent_word(0) + sendable_.size()) {
+    throw std::logic_error("random_tick runs a loop with free inputs (no scenario memory)");
+  }
+  record = TickRecord{};
+  record.input = input;
+  next.assign(state.begin(), state.end());
+  if (error_state(state)) return record.status = model::StepStatus::error;
+  if (state[halted_word()] != 0) return record.status = model::StepStatus::halted;
+  const std::vector<std::uint32_t> sent = prepare(state, input);
+  model::Configuration to;
+  const auto status = stepper_->random_step(scratch_, random, to, record.choice, record.error);
+  record.status = status;
+  std::uint32_t led = state[led_word()], motion = state[motion_word()];
+  if (status == model::StepStatus::halted) {
+    to.words = scratch_.words;
+    led = static_cast<std::uint32_t>(Colour::green);
+    motion = static_cast<std::uint32_t>(Motion::stop);
+    record.choice.clear();
+  } else if (status == model::StepStatus::error) {
+    led = static_cast<std::uint32_t>(Colour::red);
+    motion = static_cast<std::uint32_t>(Motion::stop);
+  } else {
+    outputs(to.words, led, motion);
+  }
+  std::copy(to.words.begin(), to.words.end(), next.begin());
+  next[led_word()] = led;
+  next[motion_word()] = motion;
+  next[halted_word()] = status == model::StepStatus::halted ? 1 : 0;
+  const std::uint32_t received = mask_of(input);
+  for (std::size_t i = 0; i < receivable_.size(); ++i) next[received_word(i)] = (received >> i) & 1;
+  std::copy(sent.begin(), sent.end(), next.begin() + sent_word(0));
+  return status;
+}
+
+// One tick for one input (semantics.md section 7, steps 1 to 5); `memory`
+// is the scenario's memory after this tick.
+void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& input,
+                     std::span<const std::uint32_t> memory, Out out) {
+  if (fsm_) {
+    const std::uint32_t sent_begin = sent_word(0);
+    react(state, input, state.subspan(sent_begin, sendable_.size()), memory, out);
+    return;
+  }
+  const std::vector<std::uint32_t> sent = prepare(state, input);
+  const std::uint32_t sent_end = sent_word(0) + static_cast<std::uint32_t>(sendable_.size());
   const std::uint32_t received = mask_of(input);
   auto add = [&](std::vector<std::uint32_t> w, std::uint32_t led, std::uint32_t motion, bool halted,
                  const model::Successor* s) {
@@ -425,17 +489,7 @@ void RobotLoop::tick(std::span<const std::uint32_t> state, const TickInput& inpu
     //    slot order, the last one that means something winning; without
     //    one the motors and the LED keep what they had
     std::uint32_t motion = state[motion_word()], led = state[led_word()];
-    auto scan = [&](std::int32_t agent, const auto& table, std::uint32_t& value) {
-      if (agent < 0) return;
-      const auto& a = m.agents()[static_cast<std::uint32_t>(agent)];
-      for (std::uint32_t k = 0; k < a.capacity; ++k) {
-        for (const auto& [object, meaning] : table) {
-          if (w[a.first_slot + k] == object) value = static_cast<std::uint32_t>(meaning);
-        }
-      }
-    };
-    scan(motion_agent_, motion_objects_, motion);
-    scan(led_agent_, led_objects_, led);
+    outputs(w, led, motion);
     add(std::move(w), led, motion, false, &s);
   }
 }

@@ -25,3 +25,11 @@ xpmc_test(lts_test
 # the differences pinned, and FSMs that become equivalent when the
 # environment is slow.
 xpmc_test(controller_diff_test SOURCES controller_diff_test.cpp LIBS xpmc::fsm_export xpmc::explorer)
+
+# The exported firmware runtime, compiled for the host with cc and loaded,
+# against model::Stepper and kilobot::RobotLoop on every example and corpus
+# model (firmware_test.cpp).
+xpmc_test(firmware_test SOURCES firmware_test.cpp LIBS xpmc::fsm_export ${CMAKE_DL_LIBS})
+if(XPMC_SANITIZE)
+  target_compile_definitions(firmware_test PRIVATE XPMC_TEST_SANITIZED)
+endif()

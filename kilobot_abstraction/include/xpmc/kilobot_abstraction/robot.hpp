@@ -155,6 +155,15 @@ class RobotLoop {
   std::span<const std::uint32_t> successor(std::size_t i) const noexcept { return successors_[i]; }
   const TickRecord& successor_record(std::size_t i) const noexcept { return records_[i]; }
 
+  /// One tick of a colony's loop for `input`, the colony's step drawn from
+  /// `random` as model::Stepper::random_step draws it (the simulator's
+  /// tick, and the reference the exported firmware is tested against).
+  /// `next` gets the state after it, `record` how it came about. A halted
+  /// or error state stays as it is. Only for a loop with free inputs (no
+  /// scenario memory); throws std::logic_error otherwise or for an FSM.
+  model::StepStatus random_tick(std::span<const std::uint32_t> state, const TickInput& input, model::Random& random,
+                                std::vector<std::uint32_t>& next, TickRecord& record);
+
   /// Quiet: a tick without messages (and with the last answers, where a
   /// request was answered before) would change nothing the robot has or
   /// shows, whatever the colony chooses. A halted robot is quiet; an
@@ -207,6 +216,8 @@ class RobotLoop {
              std::span<const std::uint32_t> memory, Out out);
   void tick(std::span<const std::uint32_t> state, const TickInput& input, std::span<const std::uint32_t> memory,
             Out out);
+  std::vector<std::uint32_t> prepare(std::span<const std::uint32_t> state, const TickInput& input);
+  void outputs(std::span<const std::uint32_t> words, std::uint32_t& led, std::uint32_t& motion) const;
   void inputs(std::span<const std::uint32_t> state, const std::vector<model::ObjectId>& received,
               const SequenceTick* fixed, bool answers_free, std::span<const std::uint32_t> memory, Out out);
   std::vector<model::ObjectId> objects_of(std::uint32_t mask) const;
