@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(xpmc VERSION 0.1.0 LANGUAGES CXX
+project(xpmc VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Verifier of P colony / XP colony robot controllers written in Lulu")
 
 set(CMAKE_CXX_STANDARD 20)
@@ -15,6 +15,7 @@ option(XPMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(XPMC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(XPMC_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(XPMC_BUILD_BENCH "Build the Google Benchmark step benchmarks (bench/)" OFF)
+option(XPMC_UNITY "Compile the command sources and each test binary as a few unity sources (faster CI builds)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)

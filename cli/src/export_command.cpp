@@ -32,11 +32,30 @@ CLI::App* add_export_command(CLI::App& app, ExportOptions& options) {
                     "Print what was written as JSON (format xpmc-export); without -o the model is in it");
   add_expansion_options(promela, p.expansion);
   promela->callback([&options] { options.format = "promela"; });
+
+  CLI::App* firmware = cmd->add_subcommand(
+      "firmware", "C99 tables and runtime for the Kilobot (AVR) of a verified robot colony (docs/firmware.md)");
+  ExportFirmwareOptions& f = options.firmware;
+  firmware->add_option("FILE", f.file, "Lulu file (.lulu): the robot's colony")->required();
+  firmware->add_option("--props", f.property_files,
+                       "Property file checked before exporting (docs/properties.md); may repeat");
+  firmware->add_option("-o,--output", f.output, "Directory to write the firmware files into")->required();
+  firmware->add_option("--profile", f.profile, "Control-alphabet profile file (TOML, docs/kilobot.md)");
+  firmware->add_flag("--unverified", f.unverified,
+                     "Export even when a property is violated or inconclusive (or none is given); the files say so");
+  firmware->add_option("--max-states", f.max_states, "Stop each exploration after this many states (0: no limit)");
+  firmware->add_option("--time-limit", f.time_limit, "Stop each exploration after this many seconds (0: none)");
+  firmware->add_flag("--strict", f.strict, "Treat every Lulu leniency as an error");
+  firmware->add_flag("--progress", f.progress, "Show the verification's progress on stderr");
+  firmware->add_flag("--json", f.json, "Print what was verified and written as JSON (format xpmc-firmware)");
+  add_expansion_options(firmware, f.expansion);
+  firmware->callback([&options] { options.format = "firmware"; });
   return cmd;
 }
 
 int run_export(const ExportOptions& options, std::ostream& out, std::ostream& err) {
   if (options.format == "promela") return run_export_promela(options.promela, out, err);
+  if (options.format == "firmware") return run_export_firmware(options.firmware, out, err);
   err << fmt::format("xpmc: error: unknown export format '{}'\n", options.format);
   return kExitBadInput;
 }

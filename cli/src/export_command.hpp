@@ -5,7 +5,9 @@
 #pragma once
 
 #include <iosfwd>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -24,9 +26,25 @@ struct ExportPromelaOptions {
   ExpansionOptions expansion{};
 };
 
+/// `xpmc export firmware` (docs/firmware.md).
+struct ExportFirmwareOptions {
+  std::string file{};
+  std::vector<std::string> property_files{};  // --props
+  std::string output{};                       // -o DIR
+  std::string profile{};                      // a profile file; empty: the built-in Kilobot one
+  bool unverified = false;                    // export even when a property fails or is inconclusive
+  bool strict = false;
+  bool json = false;
+  bool progress = false;
+  std::uint64_t max_states = 0;
+  double time_limit = 0;
+  ExpansionOptions expansion{};
+};
+
 struct ExportOptions {
-  std::string format{};  // the sub-subcommand given: "promela"
+  std::string format{};  // the sub-subcommand given: "promela" or "firmware"
   ExportPromelaOptions promela{};
+  ExportFirmwareOptions firmware{};
 };
 
 /// Registers `export` and its sub-subcommands; `options` is filled when
@@ -36,6 +54,12 @@ CLI::App* add_export_command(CLI::App& app, ExportOptions& options);
 /// Runs the export; returns the process exit code (0 written, 2 bad input
 /// or a model the format cannot express, with a diagnostic on `err`).
 int run_export(const ExportOptions& options, std::ostream& out, std::ostream& err);
+
+/// `xpmc export firmware`: verifies, then writes the tables, the runtime
+/// and a Makefile into the output directory. Exit code: 0 written and
+/// every property holds; 1 / 3 a property is violated / inconclusive (not
+/// written, unless --unverified); 2 bad input; 4 internal error.
+int run_export_firmware(const ExportFirmwareOptions& options, std::ostream& out, std::ostream& err);
 
 /// `xpmc export promela`.
 int run_export_promela(const ExportPromelaOptions& options, std::ostream& out, std::ostream& err);

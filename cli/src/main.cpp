@@ -11,10 +11,11 @@
 #include "report_command.hpp"
 #include "simulate_command.hpp"
 #include "verify_command.hpp"
+#include "version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"xpmc: verifier of P colony / XP colony robot controllers written in Lulu"};
-  app.set_version_flag("--version", "xpmc 0.1.0");
+  app.set_version_flag("--version", std::string("xpmc ") + xpmc::cli::kXpmcVersion);
   app.require_subcommand(1);
 
   xpmc::cli::CheckOptions check;

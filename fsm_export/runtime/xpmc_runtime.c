@@ -14,6 +14,7 @@ static xpmc_config_t work;
 static const uint8_t receivable_count = XPMC_RECEIVABLE;
 static const uint8_t answerable_count = XPMC_ANSWERABLE;
 static const uint8_t cell_count = XPMC_CELLS;
+static const uint8_t tracked_count = XPMC_TRACKED_CELLS;
 /* Each agent's choice: its program (0xff: none) and which rules take their
  * alternative (bit r). */
 static uint8_t chosen_program[XPMC_AGENTS];
@@ -65,8 +66,9 @@ static uint8_t applicable(uint8_t a, uint8_t p, const xpmc_config_t *c, uint16_t
   uint8_t r, nl = 0, nc = 0;
   *alternatives = 0;
   for (r = 0; r < capacity; ++r) {
-    const xpmc_rule_t *rule = &xpmc_rules[first + r];
-    const uint8_t flags = RULE_FLAGS(first + r);
+    const uint16_t index = XPMC_READ_INDEX(&xpmc_program_rules[first + r]);
+    const xpmc_rule_t *rule = &xpmc_rules[index];
+    const uint8_t flags = RULE_FLAGS(index);
     const xpmc_simple_rule_t *selected = &rule->first;
     uint8_t swap = flags & XPMC_RULE_SWAP;
     const uint8_t lhs1 = XPMC_READ8(&rule->first.lhs);
@@ -106,6 +108,37 @@ static uint8_t applicable(uint8_t a, uint8_t p, const xpmc_config_t *c, uint16_t
   return 1;
 }
 
+/* The bits (xpmc_agent_bits) of the objects agent a holds. */
+static xpmc_mask_t held_bits(uint8_t a, const xpmc_config_t *c) {
+  const uint8_t capacity = AGENT_CAPACITY(a);
+  const uint8_t *slots = c->slots + AGENT_FIRST_SLOT(a);
+  const uint8_t *bits = xpmc_agent_bits + (uint16_t)a * XPMC_OBJECTS;
+  xpmc_mask_t have = 0;
+  uint8_t k;
+  for (k = 0; k < capacity; ++k) {
+    const uint8_t b = XPMC_READ8(&bits[slots[k]]);
+    if (b != 0xffu) have |= (xpmc_mask_t)((xpmc_mask_t)1 << b);
+  }
+  return have;
+}
+
+/* The bits (xpmc_tracked_cells) of the cells that are not empty. */
+static xpmc_cell_mask_t cell_bits(const xpmc_config_t *c) {
+  xpmc_cell_mask_t present = 0, bit = 1;
+  uint8_t i;
+  for (i = 0; i < tracked_count; ++i, bit = (xpmc_cell_mask_t)(bit << 1)) {
+    if (c->counts[XPMC_READ8(&xpmc_tracked_cells[i])] != 0) present |= bit;
+  }
+  return present;
+}
+
+/* The quick test: program g's plain rules' objects are in the agent and the
+ * objects its plain swaps take are in their environments. */
+static uint8_t may_apply(uint16_t g, xpmc_mask_t have, xpmc_cell_mask_t present) {
+  if ((xpmc_mask_t)(XPMC_READ_MASK(&xpmc_program_need[g]) & ~have) != 0) return 0;
+  return (xpmc_cell_mask_t)(XPMC_READ_MASK(&xpmc_program_cells[g]) & ~present) == 0;
+}
+
 static void sort_slots(uint8_t *slots, uint8_t n) {
   uint8_t i, j;
   for (i = 1; i < n; ++i) {
@@ -134,9 +167,10 @@ static uint8_t execute(uint8_t a, xpmc_config_t *c) {
   const uint16_t first = (uint16_t)(AGENT_FIRST_RULE(a) + (uint16_t)p * capacity);
   uint8_t r, k;
   for (r = 0; r < capacity; ++r) {
-    const uint8_t flags = RULE_FLAGS(first + r);
+    const uint16_t index = XPMC_READ_INDEX(&xpmc_program_rules[first + r]);
+    const uint8_t flags = RULE_FLAGS(index);
     const uint8_t alt = (uint8_t)((chosen_alternatives[a] >> r) & 1u);
-    const xpmc_simple_rule_t *s = alt ? &xpmc_rules[first + r].alternative : &xpmc_rules[first + r].first;
+    const xpmc_simple_rule_t *s = alt ? &xpmc_rules[index].alternative : &xpmc_rules[index].first;
     const uint8_t swap = alt ? (flags & XPMC_RULE_ALT_SWAP) : (flags & XPMC_RULE_SWAP);
     const uint8_t lhs = XPMC_READ8(&s->lhs);
     const uint8_t rhs = XPMC_READ8(&s->rhs);
@@ -170,17 +204,25 @@ uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
     const uint8_t first = XPMC_READ8(&xpmc_colonies[col].first_agent);
     const uint8_t end = (uint8_t)(first + XPMC_READ8(&xpmc_colonies[col].agent_count));
     uint8_t any = 0;
+    xpmc_cell_mask_t present_cells;
     if (work.halted[col]) continue; /* Lulu skips a halted colony for good */
+    present_cells = cell_bits(&work);
     /* 1. choice, on one snapshot: each agent among its applicable programs */
     for (a = first; a < end; ++a) {
       const uint8_t programs = AGENT_PROGRAMS(a);
+      const uint16_t first_program = XPMC_READ16(&xpmc_agents[a].first_program);
+      const xpmc_mask_t have = held_bits(a, &work);
       uint8_t p, k = 0, pick;
       uint16_t alternatives;
       chosen_program[a] = 0xffu;
-      for (p = 0; p < programs; ++p) k += applicable(a, p, &work, &alternatives);
+      for (p = 0; p < programs; ++p) {
+        if (!may_apply(first_program + p, have, present_cells)) continue;
+        k += applicable(a, p, &work, &alternatives);
+      }
       if (k == 0) continue;
       pick = below(context, k);
       for (p = 0;; ++p) {
+        if (!may_apply(first_program + p, have, present_cells)) continue;
         if (applicable(a, p, &work, &alternatives) && pick-- == 0) break;
       }
       chosen_program[a] = p;

@@ -21,10 +21,15 @@
 #define XPMC_FLASH PROGMEM
 #define XPMC_READ8(p) pgm_read_byte(p)
 #define XPMC_READ16(p) pgm_read_word(p)
+#define XPMC_READ_INDEX(p) (sizeof(xpmc_rule_index_t) == 1 ? pgm_read_byte(p) : pgm_read_word(p))
+#define XPMC_READ_MASK(p) \
+  (sizeof(*(p)) == 1 ? pgm_read_byte(p) : sizeof(*(p)) == 2 ? pgm_read_word(p) : pgm_read_dword(p))
 #else
 #define XPMC_FLASH
 #define XPMC_READ8(p) (*(const uint8_t *)(p))
 #define XPMC_READ16(p) (*(const uint16_t *)(p))
+#define XPMC_READ_INDEX(p) (*(p))
+#define XPMC_READ_MASK(p) (*(p))
 #endif
 
 #ifdef __cplusplus
@@ -66,8 +71,14 @@ typedef struct {
   xpmc_simple_rule_t alternative;
 } xpmc_rule_t;
 
+typedef XPMC_RULE_INDEX_T xpmc_rule_index_t;
+
+typedef XPMC_MASK_T xpmc_mask_t;
+typedef XPMC_CELL_MASK_T xpmc_cell_mask_t;
+
 typedef struct {
-  uint16_t first_rule;   /* program p's rules: first_rule + p * capacity, capacity of them */
+  uint16_t first_rule;   /* program p's rules: xpmc_program_rules[first_rule + p * capacity], capacity of them */
+  uint16_t first_program; /* program p's needed objects: xpmc_program_need[first_program + p] */
   uint8_t program_count;
   uint8_t first_slot;    /* its objects in xpmc_config_t.slots */
   uint8_t capacity;
@@ -142,9 +153,14 @@ typedef struct {
 typedef uint8_t (*xpmc_below_fn)(void *context, uint8_t bound);
 
 /* The tables (xpmc_model.c). */
-extern const xpmc_rule_t xpmc_rules[] XPMC_FLASH;
+extern const xpmc_rule_t xpmc_rules[] XPMC_FLASH;            /* each distinct rule once */
+extern const xpmc_rule_index_t xpmc_program_rules[] XPMC_FLASH; /* every program's rules, as indices */
 extern const xpmc_agent_t xpmc_agents[] XPMC_FLASH;
 extern const xpmc_colony_t xpmc_colonies[] XPMC_FLASH;
+extern const uint8_t xpmc_agent_bits[] XPMC_FLASH;        /* [agent * XPMC_OBJECTS + object]: its bit, or 0xff */
+extern const xpmc_mask_t xpmc_program_need[] XPMC_FLASH;   /* the bits of the objects a program's plain rules need */
+extern const xpmc_cell_mask_t xpmc_program_cells[] XPMC_FLASH; /* the bits of the cells its plain swaps take from */
+extern const uint8_t xpmc_tracked_cells[] XPMC_FLASH;      /* the cell of each such bit */
 extern const uint8_t xpmc_initial_slots[] XPMC_FLASH;
 extern const uint8_t xpmc_initial_counts[] XPMC_FLASH;
 extern const uint8_t xpmc_cell_object[] XPMC_FLASH; /* the object of each count cell */

@@ -1,8 +1,10 @@
 #include "xpmc/fsm_export/firmware.hpp"
 
 #include <algorithm>
+#include <map>
 #include <set>
 #include <stdexcept>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -109,6 +111,66 @@ void table(std::string& out, std::string_view type, std::string_view name, const
   if (rows.empty()) out += fmt::format("    {}  /* none */\n", empty_row);
   for (const auto& row : rows) out += fmt::format("    {},\n", row);
   out += "};\n\n";
+}
+
+// How many distinct rules the programs have (as the tables store them).
+std::size_t distinct_rules(const CompiledModel& m) {
+  std::set<std::tuple<int, ObjectId, ObjectId, EnvId, bool, int, ObjectId, ObjectId, EnvId>> seen;
+  for (const auto& r : m.rules()) {
+    const auto& a = r.alternative;
+    seen.insert({static_cast<int>(r.first.is_swap()), r.first.lhs, r.first.rhs, r.first.is_swap() ? r.first.env : 0,
+                 r.checking, r.checking ? static_cast<int>(a.is_swap()) : 0, r.checking ? a.lhs : 0,
+                 r.checking ? a.rhs : 0, r.checking && a.is_swap() ? a.env : 0});
+  }
+  return seen.size();
+}
+
+struct PrefilterTables {
+  std::vector<std::uint8_t> agent_bits;     // agents x objects: the object's bit for the agent, or 0xff
+  std::vector<std::uint32_t> program_need;  // per program (CompiledModel order): the bits it needs
+  std::uint32_t bits = 0;                   // the most bits one agent uses
+  std::vector<std::uint32_t> tracked_cells; // the cells whose presence is a bit (at most 32)
+  std::vector<std::uint32_t> program_cells; // per program: the bits of the cells it takes from
+};
+
+PrefilterTables prefilter_of(const CompiledModel& m, const FirmwareLayout& layout) {
+  PrefilterTables t;
+  t.program_cells.assign(m.programs().size(), 0);
+  for (std::uint32_t p = 0; p < m.programs().size(); ++p) {
+    const auto& program = m.programs()[p];
+    for (std::uint32_t r = program.first_rule; r < program.first_rule + program.rule_count; ++r) {
+      const auto& rule = m.rules()[r];
+      if (rule.checking || !rule.first.is_swap() || rule.first.rhs == m.elementary_of(rule.first.env)) continue;
+      const std::uint32_t cell = layout.cell(rule.first.env, rule.first.rhs);
+      if (cell == FirmwareLayout::kNoCell) continue;  // never there: the full check says so
+      auto it = std::find(t.tracked_cells.begin(), t.tracked_cells.end(), cell);
+      if (it == t.tracked_cells.end()) {
+        if (t.tracked_cells.size() == 32) continue;
+        t.tracked_cells.push_back(cell);
+        it = t.tracked_cells.end() - 1;
+      }
+      t.program_cells[p] |= std::uint32_t{1} << (it - t.tracked_cells.begin());
+    }
+  }
+  const std::size_t objects = m.objects().size();
+  t.agent_bits.assign(m.agents().size() * objects, 0xff);
+  t.program_need.assign(m.programs().size(), 0);
+  for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
+    const auto& agent = m.agents()[a];
+    std::uint32_t used = 0;
+    for (std::uint32_t p = agent.first_program; p < agent.first_program + agent.program_count; ++p) {
+      const auto& program = m.programs()[p];
+      for (std::uint32_t r = program.first_rule; r < program.first_rule + program.rule_count; ++r) {
+        const auto& rule = m.rules()[r];
+        if (rule.checking) continue;  // either side may do
+        std::uint8_t& bit = t.agent_bits[a * objects + rule.first.lhs];
+        if (bit == 0xff && used < 32) bit = static_cast<std::uint8_t>(used++);
+        if (bit != 0xff) t.program_need[p] |= std::uint32_t{1} << bit;
+      }
+    }
+    t.bits = std::max(t.bits, used);
+  }
+  return t;
 }
 
 }  // namespace
@@ -244,6 +306,17 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
   def("XPMC_COLONIES", m.colonies().size(), "colonies");
   def("XPMC_AGENTS", m.agents().size(), "agents");
   def("XPMC_RULES", m.rules().size(), "rules of all programs");
+  h += fmt::format("#define {:<24} {} /* indices into xpmc_rules */\n", "XPMC_RULE_INDEX_T",
+                   distinct_rules(m) > 255 ? "uint16_t" : "uint8_t");
+  {
+    const PrefilterTables t = prefilter_of(m, l);
+    auto type = [](std::size_t bits) { return bits <= 8 ? "uint8_t" : bits <= 16 ? "uint16_t" : "uint32_t"; };
+    h += fmt::format("#define {:<24} {} /* a program's needed agent objects as bits */\n", "XPMC_MASK_T",
+                     type(t.bits));
+    h += fmt::format("#define {:<24} {} /* the environment cells it takes from as bits */\n", "XPMC_CELL_MASK_T",
+                     type(t.tracked_cells.size()));
+    def("XPMC_TRACKED_CELLS", t.tracked_cells.size(), "cells whose presence is a bit");
+  }
   def("XPMC_SLOTS", l.slots, "objects the agents hold");
   def("XPMC_SLOTS_ALLOC", std::max<std::uint32_t>(l.slots, 1), "");
   def("XPMC_CELLS", cells, "environment counts kept");
@@ -320,32 +393,66 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
     const std::uint32_t give = s.lhs == e ? kECell : l.cell(s.env, s.lhs);
     return fmt::format("{{{}, {}, {}, {}, {}}}", s.lhs, s.rhs, s.env, cell_text(take), cell_text(give));
   };
-  std::vector<std::string> rows;
-  for (const auto& a : m.agents()) {
-    for (std::uint32_t p = 0; p < a.program_count; ++p) {
-      const auto& program = m.programs()[a.first_program + p];
-      for (std::uint32_t r = 0; r < program.rule_count; ++r) {
-        const auto& rule = m.rules()[program.first_rule + r];
-        std::string flags;
-        auto add_flag = [&flags](std::string_view f) { flags += (flags.empty() ? "" : " | ") + std::string(f); };
-        if (rule.first.is_swap()) add_flag("XPMC_RULE_SWAP");
-        if (rule.checking) add_flag("XPMC_RULE_CHECKING");
-        if (rule.checking && rule.alternative.is_swap()) add_flag("XPMC_RULE_ALT_SWAP");
-        if (flags.empty()) flags = "0";
-        std::string text = rule.source ? comment_safe(model::print(*rule.source)) : std::string();
-        rows.push_back(fmt::format("{{{}, {}, {}}} /* {}: {} */", flags, simple(rule.first),
-                                   rule.checking ? simple(rule.alternative) : "{0, 0, 0, XPMC_E_CELL, XPMC_E_CELL}",
-                                   a.name, text));
+  // The rules, each distinct one once (programs repeat rules a lot: e->e),
+  // and per program its rules as indices into them.
+  std::vector<std::string> rows, rule_rows, program_rules;
+  std::vector<std::uint32_t> agent_first_rule;
+  {
+    std::map<std::string, std::uint32_t> index_of;
+    for (const auto& a : m.agents()) {
+      agent_first_rule.push_back(static_cast<std::uint32_t>(program_rules.size()));
+      for (std::uint32_t p = 0; p < a.program_count; ++p) {
+        const auto& program = m.programs()[a.first_program + p];
+        for (std::uint32_t r = 0; r < program.rule_count; ++r) {
+          const auto& rule = m.rules()[program.first_rule + r];
+          std::string flags;
+          auto add_flag = [&flags](std::string_view f) { flags += (flags.empty() ? "" : " | ") + std::string(f); };
+          if (rule.first.is_swap()) add_flag("XPMC_RULE_SWAP");
+          if (rule.checking) add_flag("XPMC_RULE_CHECKING");
+          if (rule.checking && rule.alternative.is_swap()) add_flag("XPMC_RULE_ALT_SWAP");
+          if (flags.empty()) flags = "0";
+          const std::string row =
+              fmt::format("{{{}, {}, {}}}", flags, simple(rule.first),
+                          rule.checking ? simple(rule.alternative) : "{0, 0, 0, XPMC_E_CELL, XPMC_E_CELL}");
+          auto [it, fresh] = index_of.emplace(row, static_cast<std::uint32_t>(rule_rows.size()));
+          if (fresh) {
+            const std::string text = rule.source ? comment_safe(model::print(*rule.source)) : std::string();
+            rule_rows.push_back(fmt::format("{} /* {} */", row, text));
+          }
+          program_rules.push_back(std::to_string(it->second));
+        }
       }
     }
   }
-  table(c, "xpmc_rule_t", "xpmc_rules", rows, "{0, {0, 0, 0, 0, 0}, {0, 0, 0, 0, 0}}");
+  table(c, "xpmc_rule_t", "xpmc_rules", rule_rows, "{0, {0, 0, 0, 0, 0}, {0, 0, 0, 0, 0}}");
+  table(c, "xpmc_rule_index_t", "xpmc_program_rules", program_rules, "0");
   rows.clear();
-  for (const auto& a : m.agents()) {
-    rows.push_back(fmt::format("{{{}, {}, {}, {}}} /* {} */", m.programs()[a.first_program].first_rule,
+  for (std::uint32_t i = 0; i < m.agents().size(); ++i) {
+    const auto& a = m.agents()[i];
+    rows.push_back(fmt::format("{{{}, {}, {}, {}, {}}} /* {} */", agent_first_rule[i], a.first_program,
                                a.program_count, a.first_slot, a.capacity, a.name));
   }
-  table(c, "xpmc_agent_t", "xpmc_agents", rows, "{0, 0, 0, 0}");
+  // The quick test of the choice: per agent, a bit for each object its
+  // programs' plain rules need (the first 32 such objects), and per
+  // program the bits it needs; a program whose bits the agent's objects do
+  // not all set cannot be applicable, and the full check is skipped.
+  const PrefilterTables prefilter = prefilter_of(m, l);
+  {
+    std::vector<std::string> bits;
+    for (std::size_t i = 0; i < prefilter.agent_bits.size(); ++i) {
+      bits.push_back(prefilter.agent_bits[i] == 0xff ? std::string("0xff") : std::to_string(prefilter.agent_bits[i]));
+    }
+    table(c, "uint8_t", "xpmc_agent_bits", bits, "0xff");
+    std::vector<std::string> needs;
+    for (auto n : prefilter.program_need) needs.push_back(fmt::format("0x{:x}u", n));
+    table(c, "xpmc_mask_t", "xpmc_program_need", needs, "0");
+    std::vector<std::string> cells_rows, tracked;
+    for (auto n : prefilter.program_cells) cells_rows.push_back(fmt::format("0x{:x}u", n));
+    table(c, "xpmc_cell_mask_t", "xpmc_program_cells", cells_rows, "0");
+    for (auto cell : prefilter.tracked_cells) tracked.push_back(std::to_string(cell));
+    table(c, "uint8_t", "xpmc_tracked_cells", tracked, "0");
+  }
+  table(c, "xpmc_agent_t", "xpmc_agents", rows, "{0, 0, 0, 0, 0}");
   rows.clear();
   for (const auto& col : m.colonies()) {
     rows.push_back(fmt::format("{{{}, {}}} /* {} */", col.first_agent, col.agent_count, col.name));

@@ -29,7 +29,20 @@ xpmc_test(controller_diff_test SOURCES controller_diff_test.cpp LIBS xpmc::fsm_e
 # The exported firmware runtime, compiled for the host with cc and loaded,
 # against model::Stepper and kilobot::RobotLoop on every example and corpus
 # model (firmware_test.cpp).
-xpmc_test(firmware_test SOURCES firmware_test.cpp LIBS xpmc::fsm_export ${CMAKE_DL_LIBS})
+# The same tables and runtime built with avr-gcc for the ATmega328P and run
+# in simavr (firmware_avr_test.cpp, avr/): the runner links libsimavr.
+xpmc_test(firmware_test SOURCES firmware_test.cpp firmware_avr_test.cpp LIBS xpmc::fsm_export ${CMAKE_DL_LIBS})
 if(XPMC_SANITIZE)
   target_compile_definitions(firmware_test PRIVATE XPMC_TEST_SANITIZED)
+endif()
+pkg_check_modules(SIMAVR IMPORTED_TARGET simavr)
+if(SIMAVR_FOUND)
+  add_executable(xpmc_run_avr avr/run_avr.c)
+  target_link_libraries(xpmc_run_avr PRIVATE PkgConfig::SIMAVR)
+  target_compile_options(xpmc_run_avr PRIVATE -Wall -Wextra)
+  add_dependencies(firmware_test xpmc_run_avr)
+  target_compile_definitions(firmware_test PRIVATE XPMC_RUN_AVR="$<TARGET_FILE:xpmc_run_avr>")
+else()
+  message(STATUS "simavr not found (libsimavr-dev): the firmware's simavr test will skip")
+  target_compile_definitions(firmware_test PRIVATE XPMC_RUN_AVR="")
 endif()
