@@ -15,7 +15,7 @@ option(XPMC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(XPMC_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(XPMC_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(XPMC_BUILD_BENCH "Build the Google Benchmark step benchmarks (bench/)" OFF)
-option(XPMC_UNITY "Compile the command sources and each test binary as a few unity sources (faster CI builds)" OFF)
+option(XPMC_UNITY "Compile the command sources (cli/) as a few unity sources: about half the compile time" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)

@@ -31,7 +31,7 @@ jobs=$(nproc 2>/dev/null || echo 2)
 case "$mode" in
   example)
     install_packages
-    cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF >/dev/null
+    cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF -DXPMC_UNITY=ON >/dev/null
     cmake --build build/release -j "$jobs"
     build/release/cli/xpmc check examples/segregation.lulu
     # The report: every property of examples/segregation.props checked, the
@@ -50,13 +50,13 @@ case "$mode" in
   test)
     install_packages
     cmake -S . -B build/test -G Ninja -DCMAKE_BUILD_TYPE=Debug -DXPMC_SANITIZE=ON \
-      -DXPMC_WARNINGS_AS_ERRORS=ON -DXPMC_BUILD_TESTS=ON -DXPMC_BUILD_BENCH=ON >/dev/null
+      -DXPMC_WARNINGS_AS_ERRORS=ON -DXPMC_BUILD_TESTS=ON -DXPMC_BUILD_BENCH=ON -DXPMC_UNITY=ON >/dev/null
     cmake --build build/test -j "$jobs"
     ctest --test-dir build/test --output-on-failure -j "$jobs"
     # The README's main job, whose swarm runs are too slow under the
     # sanitizers: built for release, every verdict and figure checked, and
     # its report loaded in headless Chromium (screenshot in build/artifacts).
-    cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF >/dev/null
+    cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF -DXPMC_UNITY=ON >/dev/null
     cmake --build build/release -j "$jobs" --target xpmc
     python3 scripts/check_example.py build/release/cli/xpmc build/artifacts
     ;;

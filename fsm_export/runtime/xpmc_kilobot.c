@@ -15,7 +15,7 @@
  * Settings (define before building): XPMC_DISTANCE_THRESHOLD (mm, 60),
  * XPMC_LIGHT_THRESHOLD (0..1023, 512), XPMC_SMALLEST_UID (the kilo_uid of
  * robot id 0, 0), XPMC_FORGET_TICKS (64, 2 s). */
-#include "kilolib.h"
+#include <kilolib.h> /* kilolib's own, or kilolib/kilolib.h of the export (-Ikilolib) */
 #include "xpmc_runtime.h"
 
 #if !XPMC_ROBOT

@@ -46,3 +46,6 @@ else()
   message(STATUS "simavr not found (libsimavr-dev): the firmware's simavr test will skip")
   target_compile_definitions(firmware_test PRIVATE XPMC_RUN_AVR="")
 endif()
+
+# `xpmc export firmware` through the CLI library.
+xpmc_test(firmware_command_test SOURCES firmware_command_test.cpp LIBS xpmc_cli_commands nlohmann_json::nlohmann_json)

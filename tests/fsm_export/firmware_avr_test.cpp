@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -196,6 +197,46 @@ TEST_P(FirmwareOnAvr, TicksInSimavrAsTheModelDoes) {
   ASSERT_EQ(std::system(build.c_str()), 0) << read_file(dir / "avr-gcc.log");
   const std::string run = "cd " + q + " && " + shell_quote(runner.string()) + " trace.elf > uart.txt 2> simavr.log";
   ASSERT_EQ(std::system(run.c_str()), 0) << read_file(dir / "simavr.log");
+
+  // The Kilobot glue builds against the kilolib declarations, with the tables.
+  fs::create_directories(dir / "kilolib");
+  fs::copy_file(dir / "kilolib.h", dir / "kilolib" / "kilolib.h", fs::copy_options::overwrite_existing);
+  const std::string glue = "cd " + q + " && " + shell_quote(avr_gcc->string()) +
+                           " -std=c99 -mmcu=atmega328p -DF_CPU=8000000 -Os -Wall -Werror -Ikilolib -c -o glue.o "
+                           "xpmc_kilobot.c > glue.log 2>&1";
+  EXPECT_EQ(std::system(glue.c_str()), 0) << read_file(dir / "glue.log");
+
+  // What the runtime and the tables take: a probe that calls every entry
+  // point, against one that does not, both linked with --gc-sections.
+  fs::copy_file(fs::path(XPMC_TESTS_DIR) / "avr" / "size_probe.c", dir / "size_probe.c",
+                fs::copy_options::overwrite_existing);
+  const std::string avr = shell_quote(avr_gcc->string()) +
+                          " -std=c99 -mmcu=atmega328p -DF_CPU=8000000 -Os -Wall -Werror -ffunction-sections "
+                          "-fdata-sections -Wl,--gc-sections ";
+  const std::string probes = "cd " + q + " && " + avr + "-o probe.elf size_probe.c xpmc_runtime.c xpmc_model.c && " +
+                             avr + "-DXPMC_PROBE_EMPTY -o empty.elf size_probe.c && avr-size -A probe.elf empty.elf " +
+                             "> size.txt 2> size.log";
+  ASSERT_EQ(std::system(probes.c_str()), 0) << read_file(dir / "size.log");
+  // avr-size -A: per ELF, ".text N", ".data N", ".bss N" lines
+  std::istringstream sizes(read_file(dir / "size.txt"));
+  std::vector<std::map<std::string, long>> section(1);
+  for (std::string l; std::getline(sizes, l);) {
+    if (l.rfind("empty.elf", 0) == 0) section.emplace_back();
+    std::istringstream f(l);
+    std::string name;
+    long bytes = 0;
+    if (f >> name >> bytes) section.back()[name] = bytes;
+  }
+  ASSERT_EQ(section.size(), 2u) << read_file(dir / "size.txt");
+  const long flash = section[0][".text"] + section[0][".data"] - section[1][".text"] - section[1][".data"];
+  const long ram = section[0][".data"] + section[0][".bss"] - section[1][".data"] - section[1][".bss"];
+  EXPECT_GT(flash, 0);
+  EXPECT_GT(ram, 0);
+  RecordProperty("flash_bytes", static_cast<int>(flash));
+  RecordProperty("ram_bytes", static_cast<int>(ram));
+  std::cout << fmt::format("[ size     ] {}: runtime + tables {} bytes of flash, {} bytes of RAM (the robot's "
+                           "state and the step's scratch included; ATmega328P, avr-gcc -Os)\n",
+                           GetParam().filename().string(), flash, ram);
 
   // The robot's run is the model's.
   std::istringstream uart(read_file(dir / "uart.txt"));

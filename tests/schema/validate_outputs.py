@@ -499,6 +499,21 @@ def group_export(c):
         if d.get("text") is None or len(d["text"].encode()) != d["bytes"] or d["text"].count("\n") != d["lines"]:
             c.fail("export without -o: the text in the summary does not match its bytes and lines")
     c.expect(any(d["output"] is None for d in docs) and any(d["output"] for d in docs), "export to stdout and -o")
+    # export firmware: written and verified, and written --unverified (exit 1: a property is violated)
+    d = c.run(["export", "firmware", c.path("examples", "segregation.lulu"), "--props",
+               c.path("examples", "segregation.firmware.props"), "-o", c.scratch("firmware"), "--json"],
+              {0}, "xpmc-firmware")
+    if d:
+        c.expect(d["verified"] and d["result"] == "holds", "export firmware of the segregation colony: verified")
+        for f in d["files"]:
+            path = os.path.join(d["output"], f["name"])
+            if not os.path.exists(path) or os.path.getsize(path) != f["bytes"]:
+                c.fail(f"export firmware: {path} is not the {f['bytes']} bytes the summary says")
+    d = c.run(["export", "firmware", c.path("examples", "light_follower.lulu"), "--props",
+               c.path("examples", "light_follower.props"), "--unverified", "-o", c.scratch("firmware_lf"), "--json"],
+              {1}, "xpmc-firmware")
+    if d:
+        c.expect(not d["verified"] and d["result"] == "violated", "export firmware --unverified: not verified")
 
 
 def render_views(c):

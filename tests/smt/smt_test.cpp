@@ -143,8 +143,9 @@ void expect_same_steps(const CompiledModel& m, Mode mode, Theory theory, std::si
   }
 }
 
-// 200 generated models, in shards that ctest runs side by side.
-constexpr int kModels = 200, kShards = 4;
+// 120 generated models (200 until the firmware tests joined the suite: CI
+// keeps under its 30 minutes), in shards that ctest runs side by side.
+constexpr int kModels = 120, kShards = 4;
 std::vector<std::pair<int, xt::GModel>> shard_models(int shard) {
   xt::Generator generator(0x5eed2024u);
   std::vector<std::pair<int, xt::GModel>> out;
