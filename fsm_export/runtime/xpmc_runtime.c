@@ -14,11 +14,20 @@ static xpmc_config_t work;
 static const uint8_t receivable_count = XPMC_RECEIVABLE;
 static const uint8_t answerable_count = XPMC_ANSWERABLE;
 static const uint8_t cell_count = XPMC_CELLS;
+#if XPMC_QUICK_TEST
 static const uint8_t tracked_count = XPMC_TRACKED_CELLS;
+#endif
 /* Each agent's choice: its program (0xff: none) and which rules take their
  * alternative (bit r). */
 static uint8_t chosen_program[XPMC_AGENTS];
 static uint16_t chosen_alternatives[XPMC_AGENTS];
+/* The first applicable programs of the agent choosing now, kept so that
+ * the drawn one need not be searched for again. */
+#ifndef XPMC_CANDIDATES
+#define XPMC_CANDIDATES 8u
+#endif
+static uint8_t candidate_program[XPMC_CANDIDATES];
+static uint16_t candidate_alternatives[XPMC_CANDIDATES];
 
 #define RULE_FLAGS(r) XPMC_READ8(&xpmc_rules[r].flags)
 #define AGENT_FIRST_RULE(a) XPMC_READ16(&xpmc_agents[a].first_rule)
@@ -108,6 +117,7 @@ static uint8_t applicable(uint8_t a, uint8_t p, const xpmc_config_t *c, uint16_t
   return 1;
 }
 
+#if XPMC_QUICK_TEST
 /* The bits (xpmc_agent_bits) of the objects agent a holds. */
 static xpmc_mask_t held_bits(uint8_t a, const xpmc_config_t *c) {
   const uint8_t capacity = AGENT_CAPACITY(a);
@@ -137,6 +147,102 @@ static xpmc_cell_mask_t cell_bits(const xpmc_config_t *c) {
 static uint8_t may_apply(uint16_t g, xpmc_mask_t have, xpmc_cell_mask_t present) {
   if ((xpmc_mask_t)(XPMC_READ_MASK(&xpmc_program_need[g]) & ~have) != 0) return 0;
   return (xpmc_cell_mask_t)(XPMC_READ_MASK(&xpmc_program_cells[g]) & ~present) == 0;
+}
+
+#endif
+
+/* Whether program p of agent a, which has no checking rule and whose left
+ * sides the agent holds, finds what it takes in the environments. */
+static uint8_t takes_fit(uint16_t g, const xpmc_config_t *c) {
+  const uint16_t first = XPMC_READ16(&xpmc_program_takes[g].first);
+  const uint8_t n = XPMC_READ8(&xpmc_program_takes[g].count);
+  uint8_t i;
+  for (i = 0; i < n; ++i) {
+    const uint8_t cell = XPMC_READ8(&xpmc_take_pairs[2 * (first + i)]);
+    if (cell == XPMC_NO_CELL || c->counts[cell] < XPMC_READ8(&xpmc_take_pairs[2 * (first + i) + 1])) return 0;
+  }
+  return 1;
+}
+
+/* The index of agent a's content among its indexed ones (binary search),
+ * or -1: not indexed or not there. */
+static int16_t find_content(uint8_t a, const uint8_t *slots, uint8_t capacity) {
+  const uint16_t base = XPMC_READ16(&xpmc_agent_contents[a].first);
+  int16_t lo = 0, hi = (int16_t)XPMC_READ8(&xpmc_agent_contents[a].count) - 1;
+  while (lo <= hi) {
+    const int16_t mid = (int16_t)((lo + hi) / 2);
+    const uint8_t *content = xpmc_contents + (uint16_t)(base + (uint16_t)mid) * XPMC_MAX_CAPACITY;
+    int8_t order = 0;
+    uint8_t i;
+    for (i = 0; i < capacity && order == 0; ++i) {
+      const uint8_t x = XPMC_READ8(&content[i]);
+      order = slots[i] < x ? -1 : slots[i] > x ? 1 : 0;
+    }
+    if (order == 0) return (int16_t)(base + (uint16_t)mid);
+    if (order < 0) {
+      hi = (int16_t)(mid - 1);
+    } else {
+      lo = (int16_t)(mid + 1);
+    }
+  }
+  return -1;
+}
+
+/* Agent a's applicable programs on `work`, in program order: returns how
+ * many there are, keeping the first XPMC_CANDIDATES; with pick != 0xff,
+ * stops at the pick-th one instead, into *program and *alternatives. Only
+ * the programs its content can run are looked at (the content index); a
+ * content not indexed has every program looked at, quickly tested first. */
+static uint8_t scan(uint8_t a, uint8_t pick, uint8_t *program, uint16_t *alternatives) {
+  const uint8_t capacity = AGENT_CAPACITY(a);
+  const uint16_t first_program = XPMC_READ16(&xpmc_agents[a].first_program);
+  const int16_t content = find_content(a, work.slots + AGENT_FIRST_SLOT(a), capacity);
+  uint8_t i, n, k = 0;
+  uint16_t from = 0;
+#if XPMC_QUICK_TEST
+  xpmc_mask_t have = 0;
+  xpmc_cell_mask_t present_cells = 0;
+#endif
+  if (content >= 0) {
+    from = XPMC_READ16(&xpmc_content_candidates[content].first);
+    n = XPMC_READ8(&xpmc_content_candidates[content].count);
+  } else {
+    n = AGENT_PROGRAMS(a);
+#if XPMC_QUICK_TEST
+    have = held_bits(a, &work);
+    present_cells = cell_bits(&work);
+#endif
+  }
+  for (i = 0; i < n; ++i) {
+    uint8_t p, ok;
+    uint16_t alt = 0;
+    if (content >= 0) {
+      p = XPMC_READ8(&xpmc_candidate_programs[from + i]);
+      ok = XPMC_READ8(&xpmc_program_takes[first_program + p].count) != 0xffu
+               ? takes_fit((uint16_t)(first_program + p), &work)
+               : applicable(a, p, &work, &alt);
+    } else {
+      p = i;
+#if XPMC_QUICK_TEST
+      ok = may_apply((uint16_t)(first_program + p), have, present_cells) && applicable(a, p, &work, &alt);
+#else
+      ok = applicable(a, p, &work, &alt); /* a content no index has: not reachable, checked all the same */
+#endif
+    }
+    if (!ok) continue;
+    if (pick == 0xffu) {
+      if (k < XPMC_CANDIDATES) {
+        candidate_program[k] = p;
+        candidate_alternatives[k] = alt;
+      }
+    } else if (k == pick) {
+      *program = p;
+      *alternatives = alt;
+      return k;
+    }
+    ++k;
+  }
+  return k;
 }
 
 static void sort_slots(uint8_t *slots, uint8_t n) {
@@ -204,26 +310,20 @@ uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
     const uint8_t first = XPMC_READ8(&xpmc_colonies[col].first_agent);
     const uint8_t end = (uint8_t)(first + XPMC_READ8(&xpmc_colonies[col].agent_count));
     uint8_t any = 0;
-    xpmc_cell_mask_t present_cells;
     if (work.halted[col]) continue; /* Lulu skips a halted colony for good */
-    present_cells = cell_bits(&work);
     /* 1. choice, on one snapshot: each agent among its applicable programs */
     for (a = first; a < end; ++a) {
-      const uint8_t programs = AGENT_PROGRAMS(a);
-      const uint16_t first_program = XPMC_READ16(&xpmc_agents[a].first_program);
-      const xpmc_mask_t have = held_bits(a, &work);
-      uint8_t p, k = 0, pick;
-      uint16_t alternatives;
+      uint8_t p, k, pick;
+      uint16_t alternatives = 0;
       chosen_program[a] = 0xffu;
-      for (p = 0; p < programs; ++p) {
-        if (!may_apply(first_program + p, have, present_cells)) continue;
-        k += applicable(a, p, &work, &alternatives);
-      }
+      k = scan(a, 0xffu, &p, &alternatives);
       if (k == 0) continue;
       pick = below(context, k);
-      for (p = 0;; ++p) {
-        if (!may_apply(first_program + p, have, present_cells)) continue;
-        if (applicable(a, p, &work, &alternatives) && pick-- == 0) break;
+      if (pick < XPMC_CANDIDATES) {
+        p = candidate_program[pick];
+        alternatives = candidate_alternatives[pick];
+      } else { /* past the ones kept: look again */
+        scan(a, pick, &p, &alternatives);
       }
       chosen_program[a] = p;
       chosen_alternatives[a] = alternatives;

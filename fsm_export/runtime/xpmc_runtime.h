@@ -89,6 +89,12 @@ typedef struct {
   uint8_t agent_count;
 } xpmc_colony_t;
 
+/* A run of entries in another table. */
+typedef struct {
+  uint16_t first;
+  uint8_t count;
+} xpmc_span_t;
+
 /* A request an input agent may hold and the answers it may get. */
 typedef struct {
   uint8_t agent;
@@ -161,6 +167,16 @@ extern const uint8_t xpmc_agent_bits[] XPMC_FLASH;        /* [agent * XPMC_OBJEC
 extern const xpmc_mask_t xpmc_program_need[] XPMC_FLASH;   /* the bits of the objects a program's plain rules need */
 extern const xpmc_cell_mask_t xpmc_program_cells[] XPMC_FLASH; /* the bits of the cells its plain swaps take from */
 extern const uint8_t xpmc_tracked_cells[] XPMC_FLASH;      /* the cell of each such bit */
+/* The content index: per agent its possible contents (xpmc_contents, capacity
+ * bytes each, sorted; count 0: not indexed), per content the programs that
+ * can be applicable there, and per program without checking rules the
+ * (cell, count) pairs it takes (count 0xff: it has checking rules). */
+extern const xpmc_span_t xpmc_agent_contents[] XPMC_FLASH;
+extern const uint8_t xpmc_contents[] XPMC_FLASH;
+extern const xpmc_span_t xpmc_content_candidates[] XPMC_FLASH;
+extern const uint8_t xpmc_candidate_programs[] XPMC_FLASH;
+extern const xpmc_span_t xpmc_program_takes[] XPMC_FLASH;
+extern const uint8_t xpmc_take_pairs[] XPMC_FLASH;
 extern const uint8_t xpmc_initial_slots[] XPMC_FLASH;
 extern const uint8_t xpmc_initial_counts[] XPMC_FLASH;
 extern const uint8_t xpmc_cell_object[] XPMC_FLASH; /* the object of each count cell */

@@ -1,6 +1,7 @@
 #include "xpmc/fsm_export/firmware.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -173,6 +174,113 @@ PrefilterTables prefilter_of(const CompiledModel& m, const FirmwareLayout& layou
   return t;
 }
 
+// The contents an agent can have, over-approximated by the agent alone:
+// from its initial objects, every program whose selected rules' left sides
+// are in the agent (whatever the environments hold) and every answer of the
+// input module. Every content a run reaches is among them, so a content
+// not found at run time never happens; the runtime falls back to checking
+// every program then all the same. Per content, the programs whose left
+// sides it holds for some selection of their checking rules: the only ones
+// that can be applicable there.
+struct ContentIndex {
+  std::vector<std::vector<ObjectId>> contents;         // sorted; empty: not indexed (too many)
+  std::vector<std::vector<std::uint32_t>> candidates;  // per content: programs of the agent, in order
+};
+
+
+// The selections a program's rules can take on some snapshot (a checking
+// rule's alternative only when its first rule is a swap), each with the
+// agent's objects it ends with, when the left sides are in `content`.
+void selections(const CompiledModel& m, const model::CompiledProgram& program, const std::vector<ObjectId>& content,
+                const std::function<void(std::vector<ObjectId>)>& emit) {
+  const std::uint32_t n = program.rule_count;
+  std::vector<int> choice(n, 0);
+  for (;;) {
+    // the selected left sides, with multiplicity, fit the agent (the
+    // aggregate check), then the rules replace them one by one
+    std::vector<ObjectId> lhs, have = content;
+    for (std::uint32_t r = 0; r < n; ++r) {
+      const auto& rule = m.rules()[program.first_rule + r];
+      lhs.push_back((choice[r] ? rule.alternative : rule.first).lhs);
+    }
+    std::sort(lhs.begin(), lhs.end());
+    std::sort(have.begin(), have.end());
+    bool ok = std::includes(have.begin(), have.end(), lhs.begin(), lhs.end());
+    std::vector<ObjectId> after = content;
+    for (std::uint32_t r = 0; r < n && ok; ++r) {
+      const auto& rule = m.rules()[program.first_rule + r];
+      const auto& s = choice[r] ? rule.alternative : rule.first;
+      auto slot = std::find(after.begin(), after.end(), s.lhs);
+      if (slot == after.end()) {
+        ok = false;
+      } else {
+        *slot = s.rhs;
+      }
+    }
+    if (ok) {
+      std::sort(after.begin(), after.end());
+      emit(std::move(after));
+    }
+    std::uint32_t r = 0;
+    for (; r < n; ++r) {
+      const auto& rule = m.rules()[program.first_rule + r];
+      if (!rule.checking || !rule.first.is_swap()) continue;
+      if (++choice[r] < 2) break;
+      choice[r] = 0;
+    }
+    if (r == n) break;
+  }
+}
+
+ContentIndex content_index(const CompiledModel& m, const kilobot::RobotLoop* loop, std::uint32_t a,
+                           std::size_t max_contents) {
+  ContentIndex index;
+  const auto& agent = m.agents()[a];
+  std::set<std::vector<ObjectId>> seen;
+  std::vector<std::vector<ObjectId>> work;
+  auto add = [&](std::vector<ObjectId> c) {
+    if (seen.insert(c).second) work.push_back(std::move(c));
+  };
+  add(std::vector<ObjectId>(m.initial().words.begin() + agent.first_slot,
+                            m.initial().words.begin() + agent.first_slot + agent.capacity));
+  while (!work.empty()) {
+    if (seen.size() > max_contents) return {};
+    std::vector<ObjectId> c = std::move(work.back());
+    work.pop_back();
+    for (std::uint32_t p = 0; p < agent.program_count; ++p) {
+      selections(m, m.programs()[agent.first_program + p], c, add);
+    }
+    if (!loop) continue;
+    for (const auto& ans : loop->answerables()) {
+      if (ans.agent != a || std::find(c.begin(), c.end(), ans.request) == c.end()) continue;
+      for (ObjectId response : ans.responses) {
+        // as the input module answers (kilobot::RobotLoop): every request of the agent the response answers
+        std::vector<ObjectId> after = c;
+        for (const auto& other : loop->answerables()) {
+          if (other.agent != a ||
+              std::find(other.responses.begin(), other.responses.end(), response) == other.responses.end()) {
+            continue;
+          }
+          std::replace(after.begin(), after.end(), other.request, response);
+        }
+        std::sort(after.begin(), after.end());
+        add(std::move(after));
+      }
+    }
+  }
+  index.contents.assign(seen.begin(), seen.end());
+  for (const auto& c : index.contents) {
+    std::vector<std::uint32_t> programs;
+    for (std::uint32_t p = 0; p < agent.program_count; ++p) {
+      bool some = false;
+      selections(m, m.programs()[agent.first_program + p], c, [&some](std::vector<ObjectId>) { some = true; });
+      if (some) programs.push_back(p);
+    }
+    index.candidates.push_back(std::move(programs));
+  }
+  return index;
+}
+
 }  // namespace
 
 std::uint32_t FirmwareLayout::cell(EnvId env, ObjectId object) const {
@@ -261,7 +369,7 @@ std::uint64_t firmware_model_hash(const model::Model& expanded) {
 }
 
 std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot::RobotLoop* loop,
-                                          const FirmwareStamp& stamp) {
+                                          const FirmwareStamp& stamp, const FirmwareTuning& tuning) {
   if (auto why = firmware_unsupported(m, loop)) throw std::invalid_argument(*why);
   const FirmwareLayout l = layout_of(m, loop);
   std::uint32_t max_capacity = 1;
@@ -295,6 +403,13 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
     }
   }
 
+  std::vector<ContentIndex> indexes;
+  bool all_indexed = true;
+  for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
+    indexes.push_back(content_index(m, loop, a, tuning.max_contents));
+    all_indexed = all_indexed && !indexes.back().contents.empty();
+  }
+
   // --- xpmc_model.h
   std::string h = "/* Generated by xpmc export firmware: do not edit (docs/firmware.md).\n" + comment + " */\n";
   h += "#ifndef XPMC_MODEL_H\n#define XPMC_MODEL_H\n\n";
@@ -315,7 +430,9 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
                      type(t.bits));
     h += fmt::format("#define {:<24} {} /* the environment cells it takes from as bits */\n", "XPMC_CELL_MASK_T",
                      type(t.tracked_cells.size()));
-    def("XPMC_TRACKED_CELLS", t.tracked_cells.size(), "cells whose presence is a bit");
+    def("XPMC_TRACKED_CELLS", all_indexed ? 0 : t.tracked_cells.size(), "cells whose presence is a bit");
+    h += fmt::format("#define {:<24} {} /* 1: some agent is not indexed, and its programs get the quick test */\n",
+                     "XPMC_QUICK_TEST", all_indexed ? 0 : 1);
   }
   def("XPMC_SLOTS", l.slots, "objects the agents hold");
   def("XPMC_SLOTS_ALLOC", std::max<std::uint32_t>(l.slots, 1), "");
@@ -436,8 +553,8 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
   // programs' plain rules need (the first 32 such objects), and per
   // program the bits it needs; a program whose bits the agent's objects do
   // not all set cannot be applicable, and the full check is skipped.
-  const PrefilterTables prefilter = prefilter_of(m, l);
-  {
+  const PrefilterTables prefilter = all_indexed ? PrefilterTables{} : prefilter_of(m, l);
+  if (!all_indexed) {
     std::vector<std::string> bits;
     for (std::size_t i = 0; i < prefilter.agent_bits.size(); ++i) {
       bits.push_back(prefilter.agent_bits[i] == 0xff ? std::string("0xff") : std::to_string(prefilter.agent_bits[i]));
@@ -451,6 +568,55 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
     table(c, "xpmc_cell_mask_t", "xpmc_program_cells", cells_rows, "0");
     for (auto cell : prefilter.tracked_cells) tracked.push_back(std::to_string(cell));
     table(c, "uint8_t", "xpmc_tracked_cells", tracked, "0");
+  }
+  // The content index (content_index above): per agent its contents,
+  // sorted, each with its candidate programs; per program without a
+  // checking rule, the cells it takes from with how many it needs (all its
+  // check once the agent's objects are known to fit).
+  {
+    std::vector<std::string> agent_rows, content_bytes, spans, candidates;
+    for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
+      const ContentIndex& index = indexes[a];
+      agent_rows.push_back(fmt::format("{{{}, {}}} /* {}{} */", spans.size(), index.contents.size(),
+                                       m.agents()[a].name, index.contents.empty() ? ": too many contents" : ""));
+      for (std::size_t i = 0; i < index.contents.size(); ++i) {
+        std::string bytes, names;
+        for (ObjectId o : index.contents[i]) {
+          bytes += fmt::format("{}{}", bytes.empty() ? "" : ", ", o);
+          names += (names.empty() ? "" : " ") + m.objects()[o];
+        }
+        // every content XPMC_MAX_CAPACITY bytes long, so that agents of colonies with another n share the table
+        for (std::size_t pad = index.contents[i].size(); pad < max_capacity; ++pad) bytes += ", 0";
+        content_bytes.push_back(fmt::format("{} /* {} */", bytes, names));
+        spans.push_back(fmt::format("{{{}, {}}}", candidates.size(), index.candidates[i].size()));
+        for (auto p : index.candidates[i]) candidates.push_back(std::to_string(p));
+      }
+    }
+    table(c, "xpmc_span_t", "xpmc_agent_contents", agent_rows, "{0, 0}");
+    table(c, "uint8_t", "xpmc_contents", content_bytes, "0");
+    table(c, "xpmc_span_t", "xpmc_content_candidates", spans, "{0, 0}");
+    table(c, "uint8_t", "xpmc_candidate_programs", candidates, "0");
+    std::vector<std::string> takes_rows, pairs;
+    for (std::uint32_t g = 0; g < m.programs().size(); ++g) {
+      const auto& program = m.programs()[g];
+      bool checking = false;
+      std::map<std::uint32_t, std::uint32_t> need;
+      for (std::uint32_t r = program.first_rule; r < program.first_rule + program.rule_count; ++r) {
+        const auto& rule = m.rules()[r];
+        checking = checking || rule.checking;
+        if (rule.first.is_swap() && rule.first.rhs != m.elementary_of(rule.first.env)) {
+          ++need[l.cell(rule.first.env, rule.first.rhs)];
+        }
+      }
+      if (checking) {
+        takes_rows.push_back("{0, 0xff} /* checking rules: the full check */");
+        continue;
+      }
+      takes_rows.push_back(fmt::format("{{{}, {}}}", pairs.size(), need.size()));
+      for (const auto& [cell, count] : need) pairs.push_back(fmt::format("{}, {}", cell_text(cell), count));
+    }
+    table(c, "xpmc_span_t", "xpmc_program_takes", takes_rows, "{0, 0}");
+    table(c, "uint8_t", "xpmc_take_pairs", pairs, "0");
   }
   table(c, "xpmc_agent_t", "xpmc_agents", rows, "{0, 0, 0, 0, 0}");
   rows.clear();

@@ -77,11 +77,20 @@ struct FirmwareFile {
   std::string text;
 };
 
+/// How the tables trade flash for cycles. The content index lists, per
+/// agent, every content it can have (an over-approximation from the agent's
+/// own programs and the input module's answers) with the programs that can
+/// be applicable there; an agent with more contents than `max_contents` is
+/// not indexed, and its programs get a quick bit-mask test instead.
+struct FirmwareTuning {
+  std::size_t max_contents = 96;
+};
+
 /// xpmc_model.h and xpmc_model.c: sizes and object ids as macros, the
 /// tables, the initial configuration and the stamp. Throws
 /// std::invalid_argument when firmware_unsupported() says why.
 std::vector<FirmwareFile> firmware_tables(const model::CompiledModel& model, const kilobot::RobotLoop* loop,
-                                          const FirmwareStamp& stamp);
+                                          const FirmwareStamp& stamp, const FirmwareTuning& tuning = {});
 
 /// The runtime's own files, the same for every model: xpmc_runtime.h,
 /// xpmc_runtime.c, the Kilobot glue xpmc_kilobot.c, and kilolib.h (the
