@@ -30,6 +30,9 @@ function(xpmc_module name)
   target_compile_features(xpmc_${name} PUBLIC cxx_std_20)
   target_link_libraries(xpmc_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS}
                         $<BUILD_INTERFACE:xpmc_flags>)
+  if(XPMC_UNITY)
+    set_target_properties(xpmc_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+  endif()
   install(TARGETS xpmc_${name} EXPORT xpmcTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -12,3 +12,7 @@ xpmc_module(explorer
   PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction)
 # xxHash is used header-only (XXH_INLINE_ALL), so nothing is linked.
 target_include_directories(xpmc_explorer PRIVATE ${XXHASH_INCLUDE_DIRS})
+# Compiled on their own in unity builds (XPMC_UNITY): property.cpp's parse
+# Node shares its name with another file's, and check.cpp keeps an
+# anonymous-namespace type in a member, which GCC refuses from an included file.
+set_source_files_properties(src/property.cpp src/check.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

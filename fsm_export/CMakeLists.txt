@@ -29,3 +29,7 @@ add_custom_command(
   VERBATIM)
 # xxHash header-only (the model hash in the stamp)
 target_include_directories(xpmc_fsm_export PRIVATE ${XXHASH_INCLUDE_DIRS})
+# Compiled on their own in unity builds (XPMC_UNITY): each has its own
+# anonymous-namespace kNone, and branching.cpp keeps anonymous-namespace
+# types in members, which GCC refuses from an included file.
+set_source_files_properties(src/branching.cpp src/compare.cpp src/trace.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

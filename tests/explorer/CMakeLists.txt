@@ -10,3 +10,5 @@ xpmc_test(explorer_test
     segregation_test.cpp
     swarm_system_test.cpp
   LIBS xpmc::explorer)
+# compiled on its own in unity builds (XPMC_UNITY): helpers whose names other test files use too
+set_source_files_properties(swarm_system_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

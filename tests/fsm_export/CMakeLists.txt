@@ -49,3 +49,5 @@ endif()
 
 # `xpmc export firmware` through the CLI library.
 xpmc_test(firmware_command_test SOURCES firmware_command_test.cpp LIBS xpmc_cli_commands nlohmann_json::nlohmann_json)
+# compiled on its own in unity builds (XPMC_UNITY): helpers whose names other test files use too
+set_source_files_properties(firmware_avr_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
