@@ -107,11 +107,7 @@ TEST_P(FirmwareOnAvr, TicksInSimavrAsTheModelDoes) {
   kb::RobotLoop loop(m, kb::builtin_profile(), xpmc::model::Mode::lulu);
   ASSERT_FALSE(fw::firmware_unsupported(m, &loop).has_value());
   const fw::FirmwareLayout layout = fw::firmware_layout(m, &loop);
-  fw::FirmwareStamp stamp;
-  stamp.xpmc_version = "xpmc test";
-  stamp.source = GetParam().filename().string();
-  stamp.robots = 2;
-  const auto tables = fw::firmware_tables(m, &loop, stamp);
+  const auto tables = fw::firmware_tables(m, &loop, test_stamp(GetParam().filename().string()));
   HostFirmware host(*cc, tables, "fwavr_" + GetParam().stem().string());
   ASSERT_TRUE(host.failure().empty()) << host.failure();
 
@@ -124,28 +120,11 @@ TEST_P(FirmwareOnAvr, TicksInSimavrAsTheModelDoes) {
   std::vector<std::string> script, expected;
   bool restart = false;
   for (int tick = 0; tick < kTicks; ++tick) {
-    kb::TickInput input;
-    const auto& masks = loop.message_masks();
-    const std::uint32_t mask = masks[std::uniform_int_distribution<std::size_t>(0, masks.size() - 1)(inputs)];
-    std::uint8_t bits[7] = {0, 0, 0, 0, 0, 0, 0};
-    for (std::size_t k = 0; k < loop.receivable().size(); ++k) {
-      if ((mask >> k) & 1) {
-        input.received.push_back(loop.receivable()[k]);
-        bits[loop.receivable()[k] / 8] |= static_cast<std::uint8_t>(1u << (loop.receivable()[k] % 8));
-      }
-    }
-    for (const auto& ans : loop.answerables()) {
-      const auto& agent = m.agents()[ans.agent];
-      if (std::find(state.begin() + agent.first_slot, state.begin() + agent.first_slot + agent.capacity,
-                    ans.request) == state.begin() + agent.first_slot + agent.capacity) {
-        continue;
-      }
-      const auto pick = std::uniform_int_distribution<std::size_t>(0, ans.responses.size() - 1)(inputs);
-      input.answers.emplace_back(ans.agent, ans.responses[pick]);
-    }
+    const RandomTickInput tick_input = random_tick_input(loop, m, state, inputs);
+    const kb::TickInput& input = tick_input.input;
+    const auto& bits = tick_input.bits;
     const StepStatus s = loop.random_tick(state, input, model_random, next, record);
-    if (std::any_of(std::begin(bits), std::end(bits), [](std::uint8_t b) { return b != 0; }) &&
-        host.receive(bits) == 3) {
+    if (tick_input.any_message() && host.receive(bits.data()) == 3) {
       // a count past 255 before the step: the runtime stops; start again
       state = loop.initial();
       host.init();

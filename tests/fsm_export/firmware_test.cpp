@@ -78,14 +78,6 @@ std::optional<fs::path> compiler() {
     }                                                                           \
   } while (0)
 
-fw::FirmwareStamp test_stamp() {
-  fw::FirmwareStamp s;
-  s.xpmc_version = "xpmc test";
-  s.source = "test";
-  s.robots = 2;
-  return s;
-}
-
 class FirmwareAgreement : public ::testing::TestWithParam<fs::path> {};
 
 // The step: runtime and Stepper from one initial configuration, the same
@@ -102,7 +94,7 @@ TEST_P(FirmwareAgreement, StepsAgreeWithTheStepper) {
   fw::FirmwareTuning tuning;
   if (seed_of(GetParam()) % 2 == 0) tuning.max_contents = 0;
   RecordProperty("content_index", tuning.max_contents != 0 ? "yes" : "no");
-  HostFirmware c(*cc, fw::firmware_tables(m, nullptr, test_stamp(), tuning), "fw_" + GetParam().stem().string());
+  HostFirmware c(*cc, fw::firmware_tables(m, nullptr, test_stamp("test"), tuning), "fw_" + GetParam().stem().string());
   ASSERT_TRUE(c.failure().empty()) << c.failure();
 
   xpmc::model::Stepper stepper(m, xpmc::model::Mode::lulu);
@@ -176,7 +168,7 @@ TEST_P(FirmwareAgreement, RobotTicksAgreeWithTheLoop) {
   }
   if (auto why = fw::firmware_unsupported(m, &*loop)) GTEST_SKIP() << "not exportable: " << *why;
   const fw::FirmwareLayout layout = fw::firmware_layout(m, &*loop);
-  HostFirmware c(*cc, fw::firmware_tables(m, &*loop, test_stamp()), "fwr_" + GetParam().stem().string());
+  HostFirmware c(*cc, fw::firmware_tables(m, &*loop, test_stamp("test")), "fwr_" + GetParam().stem().string());
   ASSERT_TRUE(c.failure().empty()) << c.failure();
 
   xpmc::model::Random model_random(seed_of(GetParam()) + 1), c_random(seed_of(GetParam()) + 1);
@@ -188,31 +180,16 @@ TEST_P(FirmwareAgreement, RobotTicksAgreeWithTheLoop) {
   int restarts = 0, messages = 0;
   for (int i = 0; i < kSteps; ++i) {
     // the tick's inputs: a message set the loop allows, an answer to every request held
-    kb::TickInput input;
-    const auto& masks = loop->message_masks();
-    const std::uint32_t mask = masks[std::uniform_int_distribution<std::size_t>(0, masks.size() - 1)(inputs)];
-    std::uint8_t bits[7] = {0, 0, 0, 0, 0, 0, 0};
-    for (std::size_t k = 0; k < loop->receivable().size(); ++k) {
-      if ((mask >> k) & 1) {
-        const auto o = loop->receivable()[k];
-        input.received.push_back(o);
-        bits[o / 8] |= static_cast<std::uint8_t>(1u << (o % 8));
-      }
-    }
     for (std::size_t k = 0; k < loop->answerables().size(); ++k) {
-      const auto& ans = loop->answerables()[k];
-      const auto& agent = m.agents()[ans.agent];
-      const bool held = std::find(state.begin() + agent.first_slot, state.begin() + agent.first_slot + agent.capacity,
-                                  ans.request) != state.begin() + agent.first_slot + agent.capacity;
-      ASSERT_EQ(c.requested(static_cast<std::uint8_t>(k)) != 0, held) << "tick " << i << ", answerable " << k;
-      if (!held) continue;
-      const auto pick = std::uniform_int_distribution<std::size_t>(0, ans.responses.size() - 1)(inputs);
-      input.answers.emplace_back(ans.agent, ans.responses[pick]);
+      ASSERT_EQ(c.requested(static_cast<std::uint8_t>(k)) != 0, holds_request(m, loop->answerables()[k], state))
+          << "tick " << i << ", answerable " << k;
     }
+    const RandomTickInput tick_input = random_tick_input(*loop, m, state, inputs);
+    const kb::TickInput& input = tick_input.input;
     const StepStatus s = loop->random_tick(state, input, model_random, next, record);
     if (!input.received.empty()) {
       ++messages;
-      if (c.receive(bits) == 3) {  // a count past 255 in in_global_env, before the colony step
+      if (c.receive(tick_input.bits.data()) == 3) {  // a count past 255 in in_global_env, before the colony step
         const auto* e = c.error();
         EXPECT_GE(next[m.env_word(m.in_global_env(), e->object)], 255u) << "tick " << i;
         ++restarts;

@@ -6,15 +6,19 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "fsm_export_testing.hpp"
 #include "xpmc/fsm_export/firmware.hpp"
+#include "xpmc/kilobot_abstraction/robot.hpp"
 #include "xpmc/model/step.hpp"
 
 namespace xpmc::testing {
@@ -150,6 +154,53 @@ class HostFirmware {
 /// sides draw the same numbers in the same order.
 inline std::uint8_t below_from(void* context, std::uint8_t bound) {
   return static_cast<std::uint8_t>(static_cast<model::Random*>(context)->below(bound));
+}
+
+/// The stamp the tests export with (robot ids 0 and 1, as compile_text expands).
+inline fsm_export::FirmwareStamp test_stamp(const std::string& source) {
+  fsm_export::FirmwareStamp s;
+  s.xpmc_version = "xpmc test";
+  s.source = source;
+  s.robots = 2;
+  return s;
+}
+
+/// Whether the agent of `ans` holds its request in `state`.
+inline bool holds_request(const model::CompiledModel& m, const kilobot::RobotLoop::Answerable& ans,
+                          const std::vector<std::uint32_t>& state) {
+  const auto& agent = m.agents()[ans.agent];
+  const auto begin = state.begin() + agent.first_slot, end = begin + agent.capacity;
+  return std::find(begin, end, ans.request) != end;
+}
+
+/// One tick's random inputs for a loop with free inputs: a message set the
+/// loop allows (drawn first), then an answer to every request held (in
+/// answerable order), and the message as the runtime's bitmask.
+struct RandomTickInput {
+  kilobot::TickInput input;
+  std::array<std::uint8_t, 7> bits{};
+  bool any_message() const {
+    return std::any_of(bits.begin(), bits.end(), [](std::uint8_t b) { return b != 0; });
+  }
+};
+inline RandomTickInput random_tick_input(const kilobot::RobotLoop& loop, const model::CompiledModel& m,
+                                         const std::vector<std::uint32_t>& state, std::mt19937_64& rng) {
+  RandomTickInput r;
+  const auto& masks = loop.message_masks();
+  const std::uint32_t mask = masks[std::uniform_int_distribution<std::size_t>(0, masks.size() - 1)(rng)];
+  for (std::size_t k = 0; k < loop.receivable().size(); ++k) {
+    if ((mask >> k) & 1) {
+      const auto o = loop.receivable()[k];
+      r.input.received.push_back(o);
+      r.bits[o / 8] |= static_cast<std::uint8_t>(1u << (o % 8));
+    }
+  }
+  for (const auto& ans : loop.answerables()) {
+    if (!holds_request(m, ans, state)) continue;
+    const auto pick = std::uniform_int_distribution<std::size_t>(0, ans.responses.size() - 1)(rng);
+    r.input.answers.emplace_back(ans.agent, ans.responses[pick]);
+  }
+  return r;
 }
 
 }  // namespace xpmc::testing
