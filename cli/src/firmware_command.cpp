@@ -195,7 +195,7 @@ int run_export_firmware(const ExportFirmwareOptions& options, std::ostream& out,
   }
 
   const fsm_export::FirmwareLayout layout = fsm_export::firmware_layout(m, loop.get());
-  const std::size_t config_bytes = layout.slots + layout.cells.size() + m.colonies().size() + 1;
+  const std::size_t config_bytes = m.agents().size() + layout.cells.size() + m.colonies().size() + 1;
   if (options.json) {
     nlohmann::json props = nlohmann::json::array();
     for (const auto& v : stamp.properties) props.push_back({{"name", v.name}, {"verdict", v.verdict}});

@@ -1,257 +1,109 @@
 /* The xpmc firmware runtime (xpmc_runtime.h): choice then execution, as
- * semantics.md sections 4 to 7 fix them for mode lulu. */
+ * semantics.md sections 4 to 7 fix them for mode lulu.
+ *
+ * An agent's content is a number, and the tables give, per content, the
+ * programs that can be applicable there with what each leaves behind, so
+ * a step never looks at an agent's objects: the choice reads a few
+ * environment counts per candidate program, the execution applies the
+ * chosen program's count changes and sets the agent's new content. */
 #include "xpmc_runtime.h"
 
 #include <string.h>
 
 xpmc_error_t xpmc_last_error;
 
-/* The configuration a step works on; the caller's stays as it was until
- * the step has finished, so that an error step can leave it untouched. */
-static xpmc_config_t work;
+/* The configuration as the step found it, put back when the step fails. */
+static xpmc_config_t before;
 /* Table sizes as variables: a loop over an empty table stays free of
  * always-false comparison warnings. */
 static const uint8_t receivable_count = XPMC_RECEIVABLE;
 static const uint8_t answerable_count = XPMC_ANSWERABLE;
 static const uint8_t cell_count = XPMC_CELLS;
-#if XPMC_QUICK_TEST
-static const uint8_t tracked_count = XPMC_TRACKED_CELLS;
-#endif
-/* Each agent's choice: its program (0xff: none) and which rules take their
- * alternative (bit r). */
+/* Each agent's choice: its program (0xff: none) and where its (result,
+ * operation list) pair is in xpmc_choices. */
 static uint8_t chosen_program[XPMC_AGENTS];
-static uint16_t chosen_alternatives[XPMC_AGENTS];
+static uint16_t chosen_pair[XPMC_AGENTS];
 /* The first applicable programs of the agent choosing now, kept so that
  * the drawn one need not be searched for again. */
 #ifndef XPMC_CANDIDATES
 #define XPMC_CANDIDATES 8u
 #endif
 static uint8_t candidate_program[XPMC_CANDIDATES];
-static uint16_t candidate_alternatives[XPMC_CANDIDATES];
+static uint16_t candidate_pair[XPMC_CANDIDATES];
 
-#define RULE_FLAGS(r) XPMC_READ8(&xpmc_rules[r].flags)
-#define AGENT_FIRST_RULE(a) XPMC_READ16(&xpmc_agents[a].first_rule)
-#define AGENT_PROGRAMS(a) XPMC_READ8(&xpmc_agents[a].program_count)
-#define AGENT_FIRST_SLOT(a) XPMC_READ8(&xpmc_agents[a].first_slot)
+#define AGENT_FIRST_CONTENT(a) XPMC_READ16(&xpmc_agents[a].first_content)
 #define AGENT_CAPACITY(a) XPMC_READ8(&xpmc_agents[a].capacity)
+#define CHOICE(i) XPMC_READ8(&xpmc_choices[i])
+
+/* The bytes of agent a's content number k. */
+static const uint8_t *content_bytes(uint8_t a, uint8_t k) {
+  return xpmc_contents + (uint16_t)(AGENT_FIRST_CONTENT(a) + k) * XPMC_MAX_CAPACITY;
+}
 
 void xpmc_config_init(xpmc_config_t *config) {
   uint8_t i;
-  for (i = 0; i < XPMC_SLOTS; ++i) config->slots[i] = XPMC_READ8(&xpmc_initial_slots[i]);
   for (i = 0; i < cell_count; ++i) config->counts[i] = XPMC_READ8(&xpmc_initial_counts[i]);
+  for (i = 0; i < XPMC_AGENTS; ++i) config->content[i] = XPMC_READ8(&xpmc_initial_contents[i]);
   for (i = 0; i < XPMC_COLONIES; ++i) config->halted[i] = 0;
   config->status = XPMC_RUNNING;
 }
 
-static uint8_t holds(const uint8_t *slots, uint8_t capacity, uint8_t object) {
+void xpmc_agent_objects(const xpmc_config_t *config, uint8_t a, uint8_t *out) {
+  const uint8_t *bytes = content_bytes(a, config->content[a]);
   uint8_t i;
-  for (i = 0; i < capacity; ++i) {
-    if (slots[i] == object) return 1;
-  }
-  return 0;
+  for (i = 0; i < AGENT_CAPACITY(a); ++i) out[i] = XPMC_READ8(&bytes[i]);
 }
 
-static uint8_t count_in(const uint8_t *items, uint8_t n, uint8_t object) {
-  uint8_t i, k = 0;
-  for (i = 0; i < n; ++i) k += items[i] == object;
-  return k;
-}
+/* Operation list `list`: its first and end offsets in xpmc_ops. */
+static uint16_t ops_first(uint8_t list) { return (uint16_t)XPMC_READ_SIZED(&xpmc_op_lists[list]); }
+static uint16_t ops_end(uint8_t list) { return (uint16_t)XPMC_READ_SIZED(&xpmc_op_lists[list + 1]); }
 
-/* Whether a swap's right side is in its environment (always, for e). */
-static uint8_t present(uint8_t take, const xpmc_config_t *c) {
-  return take == XPMC_E_CELL || (take != XPMC_NO_CELL && c->counts[take] != 0);
-}
-
-/* Section 4, mode lulu: selects every rule of program p of agent a on the
- * snapshot `c` (a checking rule's alternative when its first rule is a
- * swap whose right side is absent), then checks the aggregate. Sets
- * *alternatives; returns whether the program is applicable. */
-static uint8_t applicable(uint8_t a, uint8_t p, const xpmc_config_t *c, uint16_t *alternatives) {
-  uint8_t lhs[XPMC_MAX_CAPACITY];
-  uint8_t cells[XPMC_MAX_CAPACITY];
-  const uint8_t capacity = AGENT_CAPACITY(a);
-  const uint8_t *slots = c->slots + AGENT_FIRST_SLOT(a);
-  const uint16_t first = (uint16_t)(AGENT_FIRST_RULE(a) + (uint16_t)p * capacity);
-  uint8_t r, nl = 0, nc = 0;
-  *alternatives = 0;
-  for (r = 0; r < capacity; ++r) {
-    const uint16_t index = XPMC_READ_INDEX(&xpmc_program_rules[first + r]);
-    const xpmc_rule_t *rule = &xpmc_rules[index];
-    const uint8_t flags = RULE_FLAGS(index);
-    const xpmc_simple_rule_t *selected = &rule->first;
-    uint8_t swap = flags & XPMC_RULE_SWAP;
-    const uint8_t lhs1 = XPMC_READ8(&rule->first.lhs);
-    const uint8_t take1 = XPMC_READ8(&rule->first.take);
-    if (!(flags & XPMC_RULE_CHECKING)) {
-      if (!holds(slots, capacity, lhs1)) return 0;
-      if (swap && !present(take1, c)) return 0;
-    } else {
-      const uint8_t lhs2 = XPMC_READ8(&rule->alternative.lhs);
-      if (!holds(slots, capacity, lhs1) && !holds(slots, capacity, lhs2)) return 0;
-      /* Lulu's quirk: the first rule stays selected unless it is a swap
-       * whose right side is absent, even when its left side is missing. */
-      if (swap && !present(take1, c)) {
-        const uint8_t swap2 = flags & XPMC_RULE_ALT_SWAP;
-        if (swap2 && !present(XPMC_READ8(&rule->alternative.take), c)) return 0;
-        selected = &rule->alternative;
-        swap = swap2;
-        *alternatives |= (uint16_t)(1u << r);
-      }
-    }
-    lhs[nl++] = XPMC_READ8(&selected->lhs);
-    if (swap) {
-      const uint8_t take = XPMC_READ8(&selected->take);
-      if (take != XPMC_E_CELL) cells[nc++] = take;
-    }
-  }
-  /* the selected left sides, with multiplicity, fit the agent ... */
-  for (r = 0; r < nl; ++r) {
-    if (count_in(lhs, r, lhs[r]) != 0) continue;
-    if (count_in(slots, capacity, lhs[r]) < count_in(lhs + r, (uint8_t)(nl - r), lhs[r])) return 0;
-  }
-  /* ... and the right sides they take fit their environments */
-  for (r = 0; r < nc; ++r) {
-    if (count_in(cells, r, cells[r]) != 0) continue;
-    if (cells[r] == XPMC_NO_CELL || c->counts[cells[r]] < count_in(cells + r, (uint8_t)(nc - r), cells[r])) return 0;
+/* Whether every cell operation list `list` takes from holds what it needs
+ * (the aggregate check of section 4 on the environments' side). */
+static uint8_t takes_fit(const xpmc_config_t *c, uint8_t list) {
+  uint16_t i = ops_first(list);
+  const uint16_t end = ops_end(list);
+  for (; i < end; i += 3) {
+    const uint8_t take = XPMC_READ8(&xpmc_ops[i + 1]);
+    if (take != XPMC_E_CELL && c->counts[take] <= (XPMC_READ8(&xpmc_ops[i]) & 15u)) return 0;
   }
   return 1;
 }
 
-#if XPMC_QUICK_TEST
-/* The bits (xpmc_agent_bits) of the objects agent a holds. */
-static xpmc_mask_t held_bits(uint8_t a, const xpmc_config_t *c) {
-  const uint8_t capacity = AGENT_CAPACITY(a);
-  const uint8_t *slots = c->slots + AGENT_FIRST_SLOT(a);
-  const uint8_t *bits = xpmc_agent_bits + (uint16_t)a * XPMC_OBJECTS;
-  xpmc_mask_t have = 0;
-  uint8_t k;
-  for (k = 0; k < capacity; ++k) {
-    const uint8_t b = XPMC_READ8(&bits[slots[k]]);
-    if (b != 0xffu) have |= (xpmc_mask_t)((xpmc_mask_t)1 << b);
-  }
-  return have;
-}
-
-/* The bits (xpmc_tracked_cells) of the cells that are not empty. */
-static xpmc_cell_mask_t cell_bits(const xpmc_config_t *c) {
-  xpmc_cell_mask_t present = 0, bit = 1;
-  uint8_t i;
-  for (i = 0; i < tracked_count; ++i, bit = (xpmc_cell_mask_t)(bit << 1)) {
-    if (c->counts[XPMC_READ8(&xpmc_tracked_cells[i])] != 0) present |= bit;
-  }
-  return present;
-}
-
-/* The quick test: program g's plain rules' objects are in the agent and the
- * objects its plain swaps take are in their environments. */
-static uint8_t may_apply(uint16_t g, xpmc_mask_t have, xpmc_cell_mask_t present) {
-  if ((xpmc_mask_t)(XPMC_READ_MASK(&xpmc_program_need[g]) & ~have) != 0) return 0;
-  return (xpmc_cell_mask_t)(XPMC_READ_MASK(&xpmc_program_cells[g]) & ~present) == 0;
-}
-
-#endif
-
-/* Whether program p of agent a, which has no checking rule and whose left
- * sides the agent holds, finds what it takes in the environments. */
-static uint8_t takes_fit(uint16_t g, const xpmc_config_t *c) {
-  const uint16_t first = XPMC_READ16(&xpmc_program_takes[g].first);
-  const uint8_t n = XPMC_READ8(&xpmc_program_takes[g].count);
-  uint8_t i;
-  for (i = 0; i < n; ++i) {
-    const uint8_t cell = XPMC_READ8(&xpmc_take_pairs[2 * (first + i)]);
-    if (cell == XPMC_NO_CELL || c->counts[cell] < XPMC_READ8(&xpmc_take_pairs[2 * (first + i) + 1])) return 0;
-  }
-  return 1;
-}
-
-/* The index of agent a's content among its indexed ones (binary search),
- * or -1: not indexed or not there. */
-static int16_t find_content(uint8_t a, const uint8_t *slots, uint8_t capacity) {
-  const uint16_t base = XPMC_READ16(&xpmc_agent_contents[a].first);
-  int16_t lo = 0, hi = (int16_t)XPMC_READ8(&xpmc_agent_contents[a].count) - 1;
-  while (lo <= hi) {
-    const int16_t mid = (int16_t)((lo + hi) / 2);
-    const uint8_t *content = xpmc_contents + (uint16_t)(base + (uint16_t)mid) * XPMC_MAX_CAPACITY;
-    int8_t order = 0;
-    uint8_t i;
-    for (i = 0; i < capacity && order == 0; ++i) {
-      const uint8_t x = XPMC_READ8(&content[i]);
-      order = slots[i] < x ? -1 : slots[i] > x ? 1 : 0;
+/* Section 4, mode lulu, for agent a on `c`: its applicable programs in
+ * program order. Returns how many there are, keeping the first
+ * XPMC_CANDIDATES; with pick != 0xff, stops at the pick-th one instead and
+ * makes it the agent's choice. */
+static uint8_t scan(const xpmc_config_t *c, uint8_t a, uint8_t pick) {
+  const uint16_t content = (uint16_t)(AGENT_FIRST_CONTENT(a) + c->content[a]);
+  uint16_t at = (uint16_t)XPMC_READ_SIZED(&xpmc_content_choices[content]);
+  const uint16_t end = (uint16_t)XPMC_READ_SIZED(&xpmc_content_choices[content + 1]);
+  uint8_t k = 0;
+  while (at < end) {
+    const uint8_t p = CHOICE(at);
+    const uint8_t m = CHOICE(at + 1);
+    uint8_t j, variant = 0;
+    uint16_t pair;
+    /* the selection: a checking rule's alternative where its first rule's swap finds nothing */
+    for (j = 0; j < m; ++j) {
+      if (c->counts[CHOICE(at + 2 + j)] == 0) variant |= (uint8_t)(1u << j);
     }
-    if (order == 0) return (int16_t)(base + (uint16_t)mid);
-    if (order < 0) {
-      hi = (int16_t)(mid - 1);
-    } else {
-      lo = (int16_t)(mid + 1);
-    }
-  }
-  return -1;
-}
-
-/* Agent a's applicable programs on `work`, in program order: returns how
- * many there are, keeping the first XPMC_CANDIDATES; with pick != 0xff,
- * stops at the pick-th one instead, into *program and *alternatives. Only
- * the programs its content can run are looked at (the content index); a
- * content not indexed has every program looked at, quickly tested first. */
-static uint8_t scan(uint8_t a, uint8_t pick, uint8_t *program, uint16_t *alternatives) {
-  const uint8_t capacity = AGENT_CAPACITY(a);
-  const uint16_t first_program = XPMC_READ16(&xpmc_agents[a].first_program);
-  const int16_t content = find_content(a, work.slots + AGENT_FIRST_SLOT(a), capacity);
-  uint8_t i, n, k = 0;
-  uint16_t from = 0;
-#if XPMC_QUICK_TEST
-  xpmc_mask_t have = 0;
-  xpmc_cell_mask_t present_cells = 0;
-#endif
-  if (content >= 0) {
-    from = XPMC_READ16(&xpmc_content_candidates[content].first);
-    n = XPMC_READ8(&xpmc_content_candidates[content].count);
-  } else {
-    n = AGENT_PROGRAMS(a);
-#if XPMC_QUICK_TEST
-    have = held_bits(a, &work);
-    present_cells = cell_bits(&work);
-#endif
-  }
-  for (i = 0; i < n; ++i) {
-    uint8_t p, ok;
-    uint16_t alt = 0;
-    if (content >= 0) {
-      p = XPMC_READ8(&xpmc_candidate_programs[from + i]);
-      ok = XPMC_READ8(&xpmc_program_takes[first_program + p].count) != 0xffu
-               ? takes_fit((uint16_t)(first_program + p), &work)
-               : applicable(a, p, &work, &alt);
-    } else {
-      p = i;
-#if XPMC_QUICK_TEST
-      ok = may_apply((uint16_t)(first_program + p), have, present_cells) && applicable(a, p, &work, &alt);
-#else
-      ok = applicable(a, p, &work, &alt); /* a content no index has: not reachable, checked all the same */
-#endif
-    }
-    if (!ok) continue;
+    pair = (uint16_t)(at + 2 + m + 2 * variant);
+    at = (uint16_t)(at + 2 + m + (2u << m));
+    if (CHOICE(pair) == XPMC_NO_CONTENT || !takes_fit(c, CHOICE(pair + 1))) continue;
     if (pick == 0xffu) {
       if (k < XPMC_CANDIDATES) {
         candidate_program[k] = p;
-        candidate_alternatives[k] = alt;
+        candidate_pair[k] = pair;
       }
     } else if (k == pick) {
-      *program = p;
-      *alternatives = alt;
+      chosen_program[a] = p;
+      chosen_pair[a] = pair;
       return k;
     }
     ++k;
   }
   return k;
-}
-
-static void sort_slots(uint8_t *slots, uint8_t n) {
-  uint8_t i, j;
-  for (i = 1; i < n; ++i) {
-    const uint8_t x = slots[i];
-    for (j = i; j > 0 && slots[j - 1] > x; --j) slots[j] = slots[j - 1];
-    slots[j] = x;
-  }
 }
 
 static uint8_t fail(uint8_t a, uint8_t p, uint8_t r, uint8_t object, uint8_t env, uint8_t in_agent, uint8_t result) {
@@ -265,39 +117,32 @@ static uint8_t fail(uint8_t a, uint8_t p, uint8_t r, uint8_t object, uint8_t env
 }
 
 /* Section 5, step 2: agent a runs its chosen program rule by rule against
- * `c` as earlier agents left it. */
-static uint8_t execute(uint8_t a, xpmc_config_t *c) {
-  const uint8_t p = chosen_program[a];
-  const uint8_t capacity = AGENT_CAPACITY(a);
-  uint8_t *slots = c->slots + AGENT_FIRST_SLOT(a);
-  const uint16_t first = (uint16_t)(AGENT_FIRST_RULE(a) + (uint16_t)p * capacity);
-  uint8_t r, k;
-  for (r = 0; r < capacity; ++r) {
-    const uint16_t index = XPMC_READ_INDEX(&xpmc_program_rules[first + r]);
-    const uint8_t flags = RULE_FLAGS(index);
-    const uint8_t alt = (uint8_t)((chosen_alternatives[a] >> r) & 1u);
-    const xpmc_simple_rule_t *s = alt ? &xpmc_rules[index].alternative : &xpmc_rules[index].first;
-    const uint8_t swap = alt ? (flags & XPMC_RULE_ALT_SWAP) : (flags & XPMC_RULE_SWAP);
-    const uint8_t lhs = XPMC_READ8(&s->lhs);
-    const uint8_t rhs = XPMC_READ8(&s->rhs);
-    for (k = 0; k < capacity && slots[k] != lhs; ++k) {
-    }
-    if (k == capacity) return fail(a, p, r, lhs, XPMC_READ8(&s->env), 1, XPMC_ERROR);
-    if (swap) {
-      const uint8_t take = XPMC_READ8(&s->take);
-      const uint8_t give = XPMC_READ8(&s->give);
-      if (take != XPMC_E_CELL) {
-        if (take == XPMC_NO_CELL || c->counts[take] == 0) return fail(a, p, r, rhs, XPMC_READ8(&s->env), 0, XPMC_ERROR);
-        --c->counts[take];
+ * the environments as earlier agents left them. Its own objects were
+ * checked at the choice, and only it changes them. */
+static uint8_t execute(xpmc_config_t *c, uint8_t a) {
+  const uint16_t pair = chosen_pair[a];
+  const uint8_t list = CHOICE(pair + 1);
+  uint16_t i = ops_first(list);
+  const uint16_t end = ops_end(list);
+  for (; i < end; i += 3) {
+    const uint8_t take = XPMC_READ8(&xpmc_ops[i + 1]);
+    const uint8_t give = XPMC_READ8(&xpmc_ops[i + 2]);
+    if (take != XPMC_E_CELL) {
+      if (c->counts[take] == 0) {
+        return fail(a, chosen_program[a], (uint8_t)(XPMC_READ8(&xpmc_ops[i]) >> 4), XPMC_READ8(&xpmc_cell_object[take]),
+                    XPMC_READ8(&xpmc_cell_env[take]), 0, XPMC_ERROR);
       }
-      if (give != XPMC_E_CELL) {
-        if (c->counts[give] == 0xffu) return fail(a, p, r, lhs, XPMC_READ8(&s->env), 0, XPMC_OVERFLOW);
-        ++c->counts[give];
-      }
+      --c->counts[take];
     }
-    slots[k] = rhs;
+    if (give != XPMC_E_CELL) {
+      if (c->counts[give] == 0xffu) {
+        return fail(a, chosen_program[a], (uint8_t)(XPMC_READ8(&xpmc_ops[i]) >> 4), XPMC_READ8(&xpmc_cell_object[give]),
+                    XPMC_READ8(&xpmc_cell_env[give]), 0, XPMC_OVERFLOW);
+      }
+      ++c->counts[give];
+    }
   }
-  sort_slots(slots, capacity);
+  c->content[a] = CHOICE(pair);
   return XPMC_FINISHED;
 }
 
@@ -305,32 +150,29 @@ uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
   uint8_t col, a, acted = 0;
   if (config->status == XPMC_STATUS_ERROR) return XPMC_ERROR;
   if (config->status == XPMC_STATUS_OVERFLOW) return XPMC_OVERFLOW;
-  memcpy(&work, config, sizeof work);
+  memcpy(&before, config, sizeof before);
   for (col = 0; col < XPMC_COLONIES; ++col) {
     const uint8_t first = XPMC_READ8(&xpmc_colonies[col].first_agent);
     const uint8_t end = (uint8_t)(first + XPMC_READ8(&xpmc_colonies[col].agent_count));
     uint8_t any = 0;
-    if (work.halted[col]) continue; /* Lulu skips a halted colony for good */
+    if (config->halted[col]) continue; /* Lulu skips a halted colony for good */
     /* 1. choice, on one snapshot: each agent among its applicable programs */
     for (a = first; a < end; ++a) {
-      uint8_t p, k, pick;
-      uint16_t alternatives = 0;
+      uint8_t k, pick;
       chosen_program[a] = 0xffu;
-      k = scan(a, 0xffu, &p, &alternatives);
+      k = scan(config, a, 0xffu);
       if (k == 0) continue;
       pick = below(context, k);
       if (pick < XPMC_CANDIDATES) {
-        p = candidate_program[pick];
-        alternatives = candidate_alternatives[pick];
+        chosen_program[a] = candidate_program[pick];
+        chosen_pair[a] = candidate_pair[pick];
       } else { /* past the ones kept: look again */
-        scan(a, pick, &p, &alternatives);
+        scan(config, a, pick);
       }
-      chosen_program[a] = p;
-      chosen_alternatives[a] = alternatives;
       any = 1;
     }
     if (!any) {
-      if (XPMC_COLONIES > 1) work.halted[col] = 1;
+      if (XPMC_COLONIES > 1) config->halted[col] = 1;
       continue;
     }
     acted = 1;
@@ -338,15 +180,18 @@ uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
     for (a = first; a < end; ++a) {
       uint8_t result;
       if (chosen_program[a] == 0xffu) continue;
-      result = execute(a, &work);
+      result = execute(config, a);
       if (result != XPMC_FINISHED) {
+        memcpy(config, &before, sizeof before);
         config->status = result == XPMC_OVERFLOW ? XPMC_STATUS_OVERFLOW : XPMC_STATUS_ERROR;
         return result;
       }
     }
   }
-  if (!acted) return XPMC_HALTED;
-  memcpy(config, &work, sizeof work);
+  if (!acted) { /* halted: the configuration stays as it was, halted flags too */
+    memcpy(config, &before, sizeof before);
+    return XPMC_HALTED;
+  }
   return XPMC_FINISHED;
 }
 
@@ -382,13 +227,20 @@ uint8_t xpmc_robot_receive(xpmc_robot_t *robot, const uint8_t bits[XPMC_MESSAGE_
 
 uint8_t xpmc_robot_requested(const xpmc_robot_t *robot, uint8_t k) {
   const uint8_t a = XPMC_READ8(&xpmc_answerables[k].agent);
-  return holds(robot->config.slots + AGENT_FIRST_SLOT(a), AGENT_CAPACITY(a), XPMC_READ8(&xpmc_answerables[k].request));
+  const uint8_t request = XPMC_READ8(&xpmc_answerables[k].request);
+  const uint8_t *bytes = content_bytes(a, robot->config.content[a]);
+  uint8_t i;
+  for (i = 0; i < AGENT_CAPACITY(a); ++i) {
+    if (XPMC_READ8(&bytes[i]) == request) return 1;
+  }
+  return 0;
 }
 
 void xpmc_robot_answer(xpmc_robot_t *robot, uint8_t agent, uint8_t response) {
-  uint8_t k, i;
-  uint8_t *slots = robot->config.slots + AGENT_FIRST_SLOT(agent);
+  uint8_t objects[XPMC_MAX_CAPACITY];
   const uint8_t capacity = AGENT_CAPACITY(agent);
+  uint8_t k, i, j;
+  xpmc_agent_objects(&robot->config, agent, objects);
   for (k = 0; k < answerable_count; ++k) {
     const uint8_t first = XPMC_READ8(&xpmc_answerables[k].first_response);
     const uint8_t n = XPMC_READ8(&xpmc_answerables[k].response_count);
@@ -398,26 +250,26 @@ void xpmc_robot_answer(xpmc_robot_t *robot, uint8_t agent, uint8_t response) {
     if (!answers) continue;
     request = XPMC_READ8(&xpmc_answerables[k].request);
     for (i = 0; i < capacity; ++i) {
-      if (slots[i] == request) slots[i] = response;
+      if (objects[i] == request) objects[i] = response;
     }
   }
-  sort_slots(slots, capacity);
-}
-
-/* The output module: the objects of an output agent, in slot order, the
- * last one that means something winning; without one the value stays. */
-static uint8_t output(const xpmc_config_t *c, uint8_t agent, const xpmc_output_t *table, uint8_t entries,
-                      uint8_t value) {
-  uint8_t k, i;
-  const uint8_t *slots;
-  if (agent == 0xffu) return value;
-  slots = c->slots + AGENT_FIRST_SLOT(agent);
-  for (k = 0; k < AGENT_CAPACITY(agent); ++k) {
-    for (i = 0; i < entries; ++i) {
-      if (slots[k] == XPMC_READ8(&table[i].object)) value = XPMC_READ8(&table[i].meaning);
+  for (i = 1; i < capacity; ++i) { /* sorted again */
+    const uint8_t x = objects[i];
+    for (j = i; j > 0 && objects[j - 1] > x; --j) objects[j] = objects[j - 1];
+    objects[j] = x;
+  }
+  /* its number: the export put every answer's content among the agent's */
+  for (k = 0; k < XPMC_READ8(&xpmc_agents[agent].content_count); ++k) {
+    const uint8_t *bytes = content_bytes(agent, k);
+    for (i = 0; i < capacity && XPMC_READ8(&bytes[i]) == objects[i]; ++i) {
+    }
+    if (i == capacity) {
+      robot->config.content[agent] = k;
+      return;
     }
   }
-  return value;
+  robot->config.status = XPMC_STATUS_ERROR; /* tables that do not belong to this runtime */
+  fail(agent, 0xffu, 0xffu, response, 0xffu, 1, XPMC_ERROR);
 }
 
 uint8_t xpmc_robot_tick(xpmc_robot_t *robot, xpmc_below_fn below, void *context) {
@@ -452,8 +304,18 @@ uint8_t xpmc_robot_tick(xpmc_robot_t *robot, xpmc_below_fn below, void *context)
     robot->motion = 0;
     return result;
   }
-  /* 5. the motors and the LED */
-  robot->motion = output(c, XPMC_MOTION_AGENT, xpmc_motion_objects, XPMC_MOTION_OBJECTS, robot->motion);
-  robot->led = output(c, XPMC_LED_AGENT, xpmc_led_objects, XPMC_LED_OBJECTS, robot->led);
+  /* 5. the motors and the LED: what the output agents' contents mean */
+#if XPMC_MOTION_AGENT != 0xff
+  {
+    const uint8_t meaning = XPMC_READ8(&xpmc_motion_of[c->content[XPMC_MOTION_AGENT]]);
+    if (meaning != 0xffu) robot->motion = meaning;
+  }
+#endif
+#if XPMC_LED_AGENT != 0xff
+  {
+    const uint8_t meaning = XPMC_READ8(&xpmc_led_of[c->content[XPMC_LED_AGENT]]);
+    if (meaning != 0xffu) robot->led = meaning;
+  }
+#endif
   return result;
 }

@@ -21,15 +21,12 @@
 #define XPMC_FLASH PROGMEM
 #define XPMC_READ8(p) pgm_read_byte(p)
 #define XPMC_READ16(p) pgm_read_word(p)
-#define XPMC_READ_INDEX(p) (sizeof(xpmc_rule_index_t) == 1 ? pgm_read_byte(p) : pgm_read_word(p))
-#define XPMC_READ_MASK(p) \
-  (sizeof(*(p)) == 1 ? pgm_read_byte(p) : sizeof(*(p)) == 2 ? pgm_read_word(p) : pgm_read_dword(p))
+#define XPMC_READ_SIZED(p) (sizeof(*(p)) == 1 ? pgm_read_byte(p) : pgm_read_word(p))
 #else
 #define XPMC_FLASH
 #define XPMC_READ8(p) (*(const uint8_t *)(p))
 #define XPMC_READ16(p) (*(const uint16_t *)(p))
-#define XPMC_READ_INDEX(p) (*(p))
-#define XPMC_READ_MASK(p) (*(p))
+#define XPMC_READ_SIZED(p) (*(p))
 #endif
 
 #ifdef __cplusplus
@@ -40,6 +37,8 @@ extern "C" {
  * environment) and the environment's own `e` (always there, never counted). */
 #define XPMC_NO_CELL 0xffu
 #define XPMC_E_CELL 0xfeu
+/* A choice's result when its selection does not fit the agent's content. */
+#define XPMC_NO_CONTENT 0xffu
 
 /* Step and tick results. */
 #define XPMC_FINISHED 0u
@@ -52,35 +51,13 @@ extern "C" {
 #define XPMC_STATUS_ERROR 1u
 #define XPMC_STATUS_OVERFLOW 2u
 
-/* xpmc_rule_t.flags */
-#define XPMC_RULE_SWAP 1u        /* the first rule exchanges with an environment */
-#define XPMC_RULE_CHECKING 2u    /* first / alternative */
-#define XPMC_RULE_ALT_SWAP 4u    /* the alternative exchanges with an environment */
-
+/* An agent. Its contents (the multisets of objects it can hold, sorted,
+ * over-approximated at export: docs/firmware.md) are numbered from 0; the
+ * configuration keeps the number. */
 typedef struct {
-  uint8_t lhs;  /* the agent's object */
-  uint8_t rhs;  /* what it becomes (evolution) or is swapped for */
-  uint8_t env;  /* swap: the environment (colonies, then global, IN, OUT) */
-  uint8_t take; /* swap: the count cell of rhs in env, XPMC_E_CELL or XPMC_NO_CELL */
-  uint8_t give; /* swap: the count cell of lhs in env, or XPMC_E_CELL */
-} xpmc_simple_rule_t;
-
-typedef struct {
-  uint8_t flags;
-  xpmc_simple_rule_t first;
-  xpmc_simple_rule_t alternative;
-} xpmc_rule_t;
-
-typedef XPMC_RULE_INDEX_T xpmc_rule_index_t;
-
-typedef XPMC_MASK_T xpmc_mask_t;
-typedef XPMC_CELL_MASK_T xpmc_cell_mask_t;
-
-typedef struct {
-  uint16_t first_rule;   /* program p's rules: xpmc_program_rules[first_rule + p * capacity], capacity of them */
-  uint16_t first_program; /* program p's needed objects: xpmc_program_need[first_program + p] */
-  uint8_t program_count;
-  uint8_t first_slot;    /* its objects in xpmc_config_t.slots */
+  uint16_t first_content; /* content i: xpmc_contents[(first_content + i) * XPMC_MAX_CAPACITY], capacity bytes */
+  uint8_t content_count;
+  uint8_t first_slot;     /* its objects among a configuration's words (model/compiled.hpp) */
   uint8_t capacity;
 } xpmc_agent_t;
 
@@ -88,12 +65,6 @@ typedef struct {
   uint8_t first_agent;
   uint8_t agent_count;
 } xpmc_colony_t;
-
-/* A run of entries in another table. */
-typedef struct {
-  uint16_t first;
-  uint8_t count;
-} xpmc_span_t;
 
 /* A request an input agent may hold and the answers it may get. */
 typedef struct {
@@ -111,13 +82,6 @@ typedef struct {
 #define XPMC_SENSOR_TIMER_START 4u   /* t_start: T_ON */
 #define XPMC_SENSOR_TIMER_FIRE 5u    /* T_ON: T_I */
 
-/* (object, meaning) pairs of the output module; meanings as xpmc's Motion
- * (stop, straight, left, right) and Colour (off, red, green, blue, white). */
-typedef struct {
-  uint8_t object;
-  uint8_t meaning;
-} xpmc_output_t;
-
 /* (object, count cell) pairs: what messages bring into in_global_env and
  * what END sends from out_global_env. */
 typedef struct {
@@ -125,12 +89,12 @@ typedef struct {
   uint8_t cell;
 } xpmc_travel_t;
 
-/* A configuration (semantics.md section 5): every agent's objects, sorted;
- * the counts of the objects that can be in each environment; the halted
- * flag of each colony of a swarm; the status. */
+/* A configuration (semantics.md section 5): each agent's content, as its
+ * number; the counts of the objects that can be in each environment; the
+ * halted flag of each colony of a swarm; the status. */
 typedef struct {
-  uint8_t slots[XPMC_SLOTS_ALLOC];
   uint8_t counts[XPMC_CELLS_ALLOC];
+  uint8_t content[XPMC_AGENTS];
   uint8_t halted[XPMC_COLONIES];
   uint8_t status;
 } xpmc_config_t;
@@ -158,26 +122,29 @@ typedef struct {
 /* Uniform in [0, bound), bound >= 1. */
 typedef uint8_t (*xpmc_below_fn)(void *context, uint8_t bound);
 
-/* The tables (xpmc_model.c). */
-extern const xpmc_rule_t xpmc_rules[] XPMC_FLASH;            /* each distinct rule once */
-extern const xpmc_rule_index_t xpmc_program_rules[] XPMC_FLASH; /* every program's rules, as indices */
+/* The tables (xpmc_model.c).
+ *
+ * The choices: per content, in xpmc_choices from xpmc_content_choices[c]
+ * to xpmc_content_choices[c + 1], the programs that can be applicable
+ * there, in program order, each as
+ *   p, m, m selector cells, then 2^m pairs (result, operation list).
+ * Selector j is the first rule of a checking rule that is a swap: its
+ * alternative is selected when selector cell j is empty (bit j of the
+ * variant). The variant's pair gives the agent's content after the program
+ * (XPMC_NO_CONTENT: the selected left sides are not all in this content)
+ * and its operations: per swap that counts, in rule order, the triple
+ *   rule << 4 | (need - 1), take cell, give cell
+ * (XPMC_E_CELL: nothing taken or given), where need is how many the
+ * program has taken from that cell up to this rule: the program is
+ * applicable when every take cell holds its need. */
 extern const xpmc_agent_t xpmc_agents[] XPMC_FLASH;
 extern const xpmc_colony_t xpmc_colonies[] XPMC_FLASH;
-extern const uint8_t xpmc_agent_bits[] XPMC_FLASH;        /* [agent * XPMC_OBJECTS + object]: its bit, or 0xff */
-extern const xpmc_mask_t xpmc_program_need[] XPMC_FLASH;   /* the bits of the objects a program's plain rules need */
-extern const xpmc_cell_mask_t xpmc_program_cells[] XPMC_FLASH; /* the bits of the cells its plain swaps take from */
-extern const uint8_t xpmc_tracked_cells[] XPMC_FLASH;      /* the cell of each such bit */
-/* The content index: per agent its possible contents (xpmc_contents, capacity
- * bytes each, sorted; count 0: not indexed), per content the programs that
- * can be applicable there, and per program without checking rules the
- * (cell, count) pairs it takes (count 0xff: it has checking rules). */
-extern const xpmc_span_t xpmc_agent_contents[] XPMC_FLASH;
-extern const uint8_t xpmc_contents[] XPMC_FLASH;
-extern const xpmc_span_t xpmc_content_candidates[] XPMC_FLASH;
-extern const uint8_t xpmc_candidate_programs[] XPMC_FLASH;
-extern const xpmc_span_t xpmc_program_takes[] XPMC_FLASH;
-extern const uint8_t xpmc_take_pairs[] XPMC_FLASH;
-extern const uint8_t xpmc_initial_slots[] XPMC_FLASH;
+extern const uint8_t xpmc_contents[] XPMC_FLASH;          /* every agent's contents, XPMC_MAX_CAPACITY bytes each */
+extern const XPMC_CHOICE_INDEX_T xpmc_content_choices[] XPMC_FLASH; /* XPMC_CONTENTS + 1 offsets into xpmc_choices */
+extern const uint8_t xpmc_choices[] XPMC_FLASH;
+extern const XPMC_OP_INDEX_T xpmc_op_lists[] XPMC_FLASH;  /* XPMC_OP_LISTS + 1 offsets into xpmc_ops */
+extern const uint8_t xpmc_ops[] XPMC_FLASH;
+extern const uint8_t xpmc_initial_contents[] XPMC_FLASH;  /* per agent */
 extern const uint8_t xpmc_initial_counts[] XPMC_FLASH;
 extern const uint8_t xpmc_cell_object[] XPMC_FLASH; /* the object of each count cell */
 extern const uint8_t xpmc_cell_env[] XPMC_FLASH;    /* its environment */
@@ -185,8 +152,11 @@ extern const xpmc_travel_t xpmc_receivable[] XPMC_FLASH;
 extern const xpmc_travel_t xpmc_sendable[] XPMC_FLASH;
 extern const xpmc_answerable_t xpmc_answerables[] XPMC_FLASH;
 extern const uint8_t xpmc_responses[] XPMC_FLASH;
-extern const xpmc_output_t xpmc_motion_objects[] XPMC_FLASH;
-extern const xpmc_output_t xpmc_led_objects[] XPMC_FLASH;
+/* The output module, per content of the motion agent and of the LED agent:
+ * its meaning (as xpmc's Motion: stop, straight, left, right; Colour: off,
+ * red, green, blue, white), or 0xff: the value stays. */
+extern const uint8_t xpmc_motion_of[] XPMC_FLASH;
+extern const uint8_t xpmc_led_of[] XPMC_FLASH;
 extern const uint8_t xpmc_next_close[] XPMC_FLASH; /* d_next: S_<id> by robot id (0xff: unknown) */
 extern const uint8_t xpmc_next_far[] XPMC_FLASH;   /* d_next: B_<id> */
 extern const xpmc_stamp_t xpmc_stamp XPMC_FLASH;
@@ -195,6 +165,8 @@ extern const char xpmc_stamp_text[] XPMC_FLASH; /* the header comment's lines */
 extern xpmc_error_t xpmc_last_error;
 
 void xpmc_config_init(xpmc_config_t *config);
+/* Agent a's objects in `config`, sorted, into out[0 .. capacity - 1]. */
+void xpmc_agent_objects(const xpmc_config_t *config, uint8_t a, uint8_t *out);
 /* One step: XPMC_FINISHED, XPMC_HALTED (no agent of a running colony could
  * act: `config` is unchanged), XPMC_ERROR (`config` is the configuration
  * before the step, marked error; xpmc_last_error says where) or

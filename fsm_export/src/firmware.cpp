@@ -6,6 +6,7 @@
 #include <set>
 #include <stdexcept>
 #include <tuple>
+#include <variant>
 
 #include <fmt/format.h>
 
@@ -31,7 +32,7 @@ constexpr std::uint32_t kMaxAgents = 254;
 constexpr std::uint32_t kMaxCells = 0xfe;  // 0xfe and 0xff mark e and "never there"
 constexpr std::uint32_t kMaxPrograms = 255;
 constexpr std::uint32_t kMaxSlots = 255;
-constexpr std::uint32_t kMaxCapacity = 16;  // a choice's alternatives are a uint16_t
+constexpr std::uint32_t kMaxCapacity = 16;  // an operation's rule number is 4 bits
 constexpr std::uint32_t kMaxRules = 65535;
 constexpr std::uint32_t kECell = 0xfe;
 
@@ -114,173 +115,229 @@ void table(std::string& out, std::string_view type, std::string_view name, const
   out += "};\n\n";
 }
 
-// How many distinct rules the programs have (as the tables store them).
-std::size_t distinct_rules(const CompiledModel& m) {
-  std::set<std::tuple<int, ObjectId, ObjectId, EnvId, bool, int, ObjectId, ObjectId, EnvId>> seen;
-  for (const auto& r : m.rules()) {
-    const auto& a = r.alternative;
-    seen.insert({static_cast<int>(r.first.is_swap()), r.first.lhs, r.first.rhs, r.first.is_swap() ? r.first.env : 0,
-                 r.checking, r.checking ? static_cast<int>(a.is_swap()) : 0, r.checking ? a.lhs : 0,
-                 r.checking ? a.rhs : 0, r.checking && a.is_swap() ? a.env : 0});
-  }
-  return seen.size();
-}
+// --- The plan: what the runtime looks up instead of reading objects ---------
+//
+// An agent's content (its multiset of objects, sorted) is a number. Per
+// program, its checking rules whose first rule is a swap from a real count
+// cell are its selectors: on a snapshot, the alternative is selected when
+// that cell is empty (semantics.md section 4, mode lulu; a swap of e always
+// finds it, a cell that never exists never does, so those selections are
+// fixed). Each of the 2^m selections is a variant, with the left sides it
+// needs in the agent, the objects it leaves there, and its count
+// operations in rule order. Per content, the programs with a variant whose
+// left sides the content holds are the candidates, each with every
+// variant's resulting content.
 
-struct PrefilterTables {
-  std::vector<std::uint8_t> agent_bits;     // agents x objects: the object's bit for the agent, or 0xff
-  std::vector<std::uint32_t> program_need;  // per program (CompiledModel order): the bits it needs
-  std::uint32_t bits = 0;                   // the most bits one agent uses
-  std::vector<std::uint32_t> tracked_cells; // the cells whose presence is a bit (at most 32)
-  std::vector<std::uint32_t> program_cells; // per program: the bits of the cells it takes from
+constexpr std::uint32_t kMaxContents = 254;  // 0xff: "does not fit"
+constexpr std::uint32_t kMaxSelectors = 6;
+constexpr std::uint32_t kMaxOpLists = 255;
+constexpr std::uint32_t kMaxChoiceBytes = 65535;
+
+struct Op {
+  std::uint32_t rule, need, take, give;  // take, give: a cell or kECell
+  bool operator<(const Op& o) const {
+    return std::tie(rule, need, take, give) < std::tie(o.rule, o.need, o.take, o.give);
+  }
+  bool operator==(const Op& o) const = default;
 };
 
-PrefilterTables prefilter_of(const CompiledModel& m, const FirmwareLayout& layout) {
-  PrefilterTables t;
-  t.program_cells.assign(m.programs().size(), 0);
-  for (std::uint32_t p = 0; p < m.programs().size(); ++p) {
-    const auto& program = m.programs()[p];
-    for (std::uint32_t r = program.first_rule; r < program.first_rule + program.rule_count; ++r) {
-      const auto& rule = m.rules()[r];
-      if (rule.checking || !rule.first.is_swap() || rule.first.rhs == m.elementary_of(rule.first.env)) continue;
-      const std::uint32_t cell = layout.cell(rule.first.env, rule.first.rhs);
-      if (cell == FirmwareLayout::kNoCell) continue;  // never there: the full check says so
-      auto it = std::find(t.tracked_cells.begin(), t.tracked_cells.end(), cell);
-      if (it == t.tracked_cells.end()) {
-        if (t.tracked_cells.size() == 32) continue;
-        t.tracked_cells.push_back(cell);
-        it = t.tracked_cells.end() - 1;
-      }
-      t.program_cells[p] |= std::uint32_t{1} << (it - t.tracked_cells.begin());
-    }
-  }
-  const std::size_t objects = m.objects().size();
-  t.agent_bits.assign(m.agents().size() * objects, 0xff);
-  t.program_need.assign(m.programs().size(), 0);
-  for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
-    const auto& agent = m.agents()[a];
-    std::uint32_t used = 0;
-    for (std::uint32_t p = agent.first_program; p < agent.first_program + agent.program_count; ++p) {
-      const auto& program = m.programs()[p];
-      for (std::uint32_t r = program.first_rule; r < program.first_rule + program.rule_count; ++r) {
-        const auto& rule = m.rules()[r];
-        if (rule.checking) continue;  // either side may do
-        std::uint8_t& bit = t.agent_bits[a * objects + rule.first.lhs];
-        if (bit == 0xff && used < 32) bit = static_cast<std::uint8_t>(used++);
-        if (bit != 0xff) t.program_need[p] |= std::uint32_t{1} << bit;
-      }
-    }
-    t.bits = std::max(t.bits, used);
-  }
-  return t;
-}
-
-// The contents an agent can have, over-approximated by the agent alone:
-// from its initial objects, every program whose selected rules' left sides
-// are in the agent (whatever the environments hold) and every answer of the
-// input module. Every content a run reaches is among them, so a content
-// not found at run time never happens; the runtime falls back to checking
-// every program then all the same. Per content, the programs whose left
-// sides it holds for some selection of their checking rules: the only ones
-// that can be applicable there.
-struct ContentIndex {
-  std::vector<std::vector<ObjectId>> contents;         // sorted; empty: not indexed (too many)
-  std::vector<std::vector<std::uint32_t>> candidates;  // per content: programs of the agent, in order
+struct Variant {
+  bool possible = true;  // false: a selected swap takes from a cell that never exists
+  std::vector<ObjectId> lhs, rhs;  // sorted
+  std::vector<Op> ops;
 };
 
+struct ProgramPlan {
+  std::vector<std::uint32_t> selector_cells;
+  std::vector<Variant> variants;  // 2^selectors, bit j: selector j takes the alternative
+};
 
-// The selections a program's rules can take on some snapshot (a checking
-// rule's alternative only when its first rule is a swap), each with the
-// agent's objects it ends with, when the left sides are in `content`.
-void selections(const CompiledModel& m, const model::CompiledProgram& program, const std::vector<ObjectId>& content,
-                const std::function<void(std::vector<ObjectId>)>& emit) {
-  const std::uint32_t n = program.rule_count;
-  std::vector<int> choice(n, 0);
-  for (;;) {
-    // the selected left sides, with multiplicity, fit the agent (the
-    // aggregate check), then the rules replace them one by one
-    std::vector<ObjectId> lhs, have = content;
-    for (std::uint32_t r = 0; r < n; ++r) {
-      const auto& rule = m.rules()[program.first_rule + r];
-      lhs.push_back((choice[r] ? rule.alternative : rule.first).lhs);
-    }
-    std::sort(lhs.begin(), lhs.end());
-    std::sort(have.begin(), have.end());
-    bool ok = std::includes(have.begin(), have.end(), lhs.begin(), lhs.end());
-    std::vector<ObjectId> after = content;
-    for (std::uint32_t r = 0; r < n && ok; ++r) {
-      const auto& rule = m.rules()[program.first_rule + r];
-      const auto& s = choice[r] ? rule.alternative : rule.first;
-      auto slot = std::find(after.begin(), after.end(), s.lhs);
-      if (slot == after.end()) {
-        ok = false;
-      } else {
-        *slot = s.rhs;
-      }
-    }
-    if (ok) {
-      std::sort(after.begin(), after.end());
-      emit(std::move(after));
-    }
-    std::uint32_t r = 0;
-    for (; r < n; ++r) {
-      const auto& rule = m.rules()[program.first_rule + r];
-      if (!rule.checking || !rule.first.is_swap()) continue;
-      if (++choice[r] < 2) break;
-      choice[r] = 0;
-    }
-    if (r == n) break;
+struct Candidate {
+  std::uint32_t program;               // within the agent
+  std::vector<std::uint32_t> results;  // per variant: the content after, or kNoContent
+};
+constexpr std::uint32_t kNoContent = 0xff;
+
+struct AgentPlan {
+  std::vector<std::vector<ObjectId>> contents;       // sorted
+  std::vector<std::vector<Candidate>> candidates;    // per content, in program order
+  std::uint32_t initial = 0;
+};
+
+struct Plan {
+  std::vector<ProgramPlan> programs;  // CompiledModel order
+  std::vector<AgentPlan> agents;
+};
+
+// The program's selectors and variants, or why the runtime cannot hold them.
+std::variant<ProgramPlan, std::string> program_plan(const CompiledModel& m, const FirmwareLayout& l,
+                                                    const model::CompiledProgram& program, std::string_view agent) {
+  ProgramPlan plan;
+  std::vector<std::uint32_t> selector_rule;
+  auto take_of = [&](const model::CompiledSimpleRule& s) {
+    return s.rhs == m.elementary_of(s.env) ? kECell : l.cell(s.env, s.rhs);
+  };
+  for (std::uint32_t r = 0; r < program.rule_count; ++r) {
+    const auto& rule = m.rules()[program.first_rule + r];
+    if (!rule.checking || !rule.first.is_swap()) continue;
+    const std::uint32_t take = take_of(rule.first);
+    if (take == kECell || take == FirmwareLayout::kNoCell) continue;
+    selector_rule.push_back(r);
+    plan.selector_cells.push_back(take);
   }
+  if (plan.selector_cells.size() > kMaxSelectors) {
+    return fmt::format("agent '{}' has a program with {} checking rules whose first rule swaps with a counted "
+                       "object; the runtime handles at most {} per program",
+                       agent, plan.selector_cells.size(), kMaxSelectors);
+  }
+  for (std::uint32_t v = 0; v < (1u << plan.selector_cells.size()); ++v) {
+    Variant var;
+    std::map<std::uint32_t, std::uint32_t> taken;
+    for (std::uint32_t r = 0, j = 0; r < program.rule_count; ++r) {
+      const auto& rule = m.rules()[program.first_rule + r];
+      bool alternative = false;
+      if (j < selector_rule.size() && selector_rule[j] == r) {
+        alternative = (v >> j++) & 1;
+      } else if (rule.checking && rule.first.is_swap()) {
+        alternative = take_of(rule.first) == FirmwareLayout::kNoCell;
+      }
+      const auto& s = alternative ? rule.alternative : rule.first;
+      var.lhs.push_back(s.lhs);
+      var.rhs.push_back(s.rhs);
+      if (!s.is_swap()) continue;
+      const std::uint32_t take = take_of(s);
+      const std::uint32_t give = s.lhs == m.elementary_of(s.env) ? kECell : l.cell(s.env, s.lhs);
+      if (take == FirmwareLayout::kNoCell) var.possible = false;
+      if (take == kECell && give == kECell) continue;
+      var.ops.push_back({r, take == kECell ? 1 : ++taken[take], take, give});
+    }
+    std::sort(var.lhs.begin(), var.lhs.end());
+    std::sort(var.rhs.begin(), var.rhs.end());
+    plan.variants.push_back(std::move(var));
+  }
+  return plan;
 }
 
-ContentIndex content_index(const CompiledModel& m, const kilobot::RobotLoop* loop, std::uint32_t a,
-                           std::size_t max_contents) {
-  ContentIndex index;
+// `content` after `v`, or nothing when v's left sides are not all there.
+std::optional<std::vector<ObjectId>> after(const std::vector<ObjectId>& content, const Variant& v) {
+  if (!v.possible || !std::includes(content.begin(), content.end(), v.lhs.begin(), v.lhs.end())) return std::nullopt;
+  std::vector<ObjectId> rest, out;
+  std::set_difference(content.begin(), content.end(), v.lhs.begin(), v.lhs.end(), std::back_inserter(rest));
+  std::merge(rest.begin(), rest.end(), v.rhs.begin(), v.rhs.end(), std::back_inserter(out));
+  return out;
+}
+
+// The contents agent a can reach: from its initial objects, through its
+// programs' variants (whatever the environments hold) and the input
+// module's answers, as kilobot::RobotLoop gives them. Sound, since the
+// environments only decide which variant runs.
+std::variant<AgentPlan, std::string> agent_plan(const CompiledModel& m, const kilobot::RobotLoop* loop,
+                                                const std::vector<ProgramPlan>& programs, std::uint32_t a) {
   const auto& agent = m.agents()[a];
   std::set<std::vector<ObjectId>> seen;
   std::vector<std::vector<ObjectId>> work;
   auto add = [&](std::vector<ObjectId> c) {
     if (seen.insert(c).second) work.push_back(std::move(c));
   };
-  add(std::vector<ObjectId>(m.initial().words.begin() + agent.first_slot,
-                            m.initial().words.begin() + agent.first_slot + agent.capacity));
+  std::vector<ObjectId> initial(m.initial().words.begin() + agent.first_slot,
+                                m.initial().words.begin() + agent.first_slot + agent.capacity);
+  std::sort(initial.begin(), initial.end());
+  add(initial);
   while (!work.empty()) {
-    if (seen.size() > max_contents) return {};
+    if (seen.size() > kMaxContents) {
+      return fmt::format("agent '{}' can hold more than {} different multisets of objects; the runtime numbers an "
+                         "agent's contents with a byte",
+                         agent.name, kMaxContents);
+    }
     std::vector<ObjectId> c = std::move(work.back());
     work.pop_back();
     for (std::uint32_t p = 0; p < agent.program_count; ++p) {
-      selections(m, m.programs()[agent.first_program + p], c, add);
+      for (const auto& v : programs[agent.first_program + p].variants) {
+        if (auto next = after(c, v)) add(std::move(*next));
+      }
     }
     if (!loop) continue;
     for (const auto& ans : loop->answerables()) {
       if (ans.agent != a || std::find(c.begin(), c.end(), ans.request) == c.end()) continue;
       for (ObjectId response : ans.responses) {
-        // as the input module answers (kilobot::RobotLoop): every request of the agent the response answers
-        std::vector<ObjectId> after = c;
+        // every request of the agent that the response answers becomes it
+        std::vector<ObjectId> next = c;
         for (const auto& other : loop->answerables()) {
           if (other.agent != a ||
               std::find(other.responses.begin(), other.responses.end(), response) == other.responses.end()) {
             continue;
           }
-          std::replace(after.begin(), after.end(), other.request, response);
+          std::replace(next.begin(), next.end(), other.request, response);
         }
-        std::sort(after.begin(), after.end());
-        add(std::move(after));
+        std::sort(next.begin(), next.end());
+        add(std::move(next));
       }
     }
   }
-  index.contents.assign(seen.begin(), seen.end());
-  for (const auto& c : index.contents) {
-    std::vector<std::uint32_t> programs;
+  AgentPlan plan;
+  plan.contents.assign(seen.begin(), seen.end());
+  auto number = [&plan](const std::vector<ObjectId>& c) {
+    return static_cast<std::uint32_t>(std::lower_bound(plan.contents.begin(), plan.contents.end(), c) -
+                                      plan.contents.begin());
+  };
+  plan.initial = number(initial);
+  for (const auto& c : plan.contents) {
+    std::vector<Candidate> here;
     for (std::uint32_t p = 0; p < agent.program_count; ++p) {
+      Candidate cand{p, {}};
       bool some = false;
-      selections(m, m.programs()[agent.first_program + p], c, [&some](std::vector<ObjectId>) { some = true; });
-      if (some) programs.push_back(p);
+      for (const auto& v : programs[agent.first_program + p].variants) {
+        auto next = after(c, v);
+        cand.results.push_back(next ? number(*next) : kNoContent);
+        some = some || next.has_value();
+      }
+      if (some) here.push_back(std::move(cand));
     }
-    index.candidates.push_back(std::move(programs));
+    plan.candidates.push_back(std::move(here));
   }
-  return index;
+  return plan;
 }
 
+std::variant<Plan, std::string> plan_of(const CompiledModel& m, const FirmwareLayout& l,
+                                        const kilobot::RobotLoop* loop) {
+  Plan plan;
+  std::uint32_t a = 0;
+  for (std::uint32_t g = 0; g < m.programs().size(); ++g) {
+    while (a + 1 < m.agents().size() && g >= m.agents()[a].first_program + m.agents()[a].program_count) ++a;
+    auto p = program_plan(m, l, m.programs()[g], m.agents()[a].name);
+    if (auto* why = std::get_if<std::string>(&p)) return *why;
+    plan.programs.push_back(std::move(std::get<ProgramPlan>(p)));
+  }
+  for (a = 0; a < m.agents().size(); ++a) {
+    auto p = agent_plan(m, loop, plan.programs, a);
+    if (auto* why = std::get_if<std::string>(&p)) return *why;
+    plan.agents.push_back(std::move(std::get<AgentPlan>(p)));
+  }
+  return plan;
+}
+
+// The distinct operation lists of the variants, numbered in first-use order.
+struct OpLists {
+  std::vector<std::vector<Op>> lists;
+  std::map<std::vector<Op>, std::uint32_t> number;
+  std::uint32_t of(const std::vector<Op>& ops) {
+    auto [it, fresh] = number.emplace(ops, static_cast<std::uint32_t>(lists.size()));
+    if (fresh) lists.push_back(ops);
+    return it->second;
+  }
+};
+
+// The bytes of xpmc_choices for one candidate: p, m, the selector cells,
+// then per variant (result, operation list).
+std::vector<std::uint32_t> choice_bytes(const Candidate& cand, const ProgramPlan& program, OpLists& lists) {
+  std::vector<std::uint32_t> out{cand.program, static_cast<std::uint32_t>(program.selector_cells.size())};
+  out.insert(out.end(), program.selector_cells.begin(), program.selector_cells.end());
+  for (std::size_t v = 0; v < program.variants.size(); ++v) {
+    out.push_back(cand.results[v]);
+    out.push_back(cand.results[v] == kNoContent ? 0 : lists.of(program.variants[v].ops));
+  }
+  return out;
+}
 }  // namespace
 
 std::uint32_t FirmwareLayout::cell(EnvId env, ObjectId object) const {
@@ -358,6 +415,28 @@ std::optional<std::string> firmware_unsupported(const CompiledModel& m, const ki
     for (const auto& a : loop->answerables()) responses += a.responses.size();
     if (responses > 255) return fmt::format("the input module has {} answers; at most 255", responses);
   }
+  auto plan = plan_of(m, l, loop);
+  if (auto* why = std::get_if<std::string>(&plan)) return *why;
+  const Plan& p = std::get<Plan>(plan);
+  OpLists lists;
+  lists.of({});
+  std::size_t bytes = 0;
+  for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
+    for (const auto& here : p.agents[a].candidates) {
+      for (const auto& cand : here) {
+        bytes += choice_bytes(cand, p.programs[m.agents()[a].first_program + cand.program], lists).size();
+      }
+    }
+  }
+  if (lists.lists.size() > kMaxOpLists) {
+    return fmt::format("the programs have {} distinct lists of count changes; the runtime numbers them with a byte "
+                       "(at most {})",
+                       lists.lists.size(), kMaxOpLists);
+  }
+  if (bytes > kMaxChoiceBytes) {
+    return fmt::format("the choice tables would take {} bytes; the runtime's offsets are 16 bits (at most {})", bytes,
+                       kMaxChoiceBytes);
+  }
   return std::nullopt;
 }
 
@@ -369,7 +448,7 @@ std::uint64_t firmware_model_hash(const model::Model& expanded) {
 }
 
 std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot::RobotLoop* loop,
-                                          const FirmwareStamp& stamp, const FirmwareTuning& tuning) {
+                                          const FirmwareStamp& stamp) {
   if (auto why = firmware_unsupported(m, loop)) throw std::invalid_argument(*why);
   const FirmwareLayout l = layout_of(m, loop);
   std::uint32_t max_capacity = 1;
@@ -403,12 +482,46 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
     }
   }
 
-  std::vector<ContentIndex> indexes;
-  bool all_indexed = true;
+  const Plan plan = std::get<Plan>(plan_of(m, l, loop));
+  std::uint32_t contents = 0;
+  for (const auto& a : plan.agents) contents += static_cast<std::uint32_t>(a.contents.size());
+
+  // The choice stream and the operation lists (list 0: no operations).
+  OpLists lists;
+  lists.of({});
+  std::vector<std::string> choice_rows, content_choices;
+  std::uint32_t choice_offset = 0;
   for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
-    indexes.push_back(content_index(m, loop, a, tuning.max_contents));
-    all_indexed = all_indexed && !indexes.back().contents.empty();
+    const auto& agent = m.agents()[a];
+    const AgentPlan& ap = plan.agents[a];
+    for (std::size_t k = 0; k < ap.contents.size(); ++k) {
+      content_choices.push_back(std::to_string(choice_offset));
+      for (const auto& cand : ap.candidates[k]) {
+        const auto& program = m.programs()[agent.first_program + cand.program];
+        const auto bytes = choice_bytes(cand, plan.programs[agent.first_program + cand.program], lists);
+        std::string row;
+        for (auto b : bytes) row += fmt::format("{}{}", row.empty() ? "" : ", ", b);
+        const std::string text =
+            program.source ? comment_safe(model::print(*program.source)) : fmt::format("program {}", cand.program);
+        choice_rows.push_back(fmt::format("{}, /* {} #{}: {} */", row, agent.name, k, text));
+        choice_offset += static_cast<std::uint32_t>(bytes.size());
+      }
+    }
   }
+  content_choices.push_back(std::to_string(choice_offset));
+  std::vector<std::string> op_lists, op_rows;
+  std::uint32_t op_offset = 0;
+  for (const auto& list : lists.lists) {
+    op_lists.push_back(std::to_string(op_offset));
+    for (const Op& op : list) {
+      op_rows.push_back(fmt::format("{}, {}, {}, /* rule {}, need {} */", (op.rule << 4) | (op.need - 1),
+                                    op.take == kECell ? std::string("XPMC_E_CELL") : std::to_string(op.take),
+                                    op.give == kECell ? std::string("XPMC_E_CELL") : std::to_string(op.give), op.rule,
+                                    op.need));
+      op_offset += 3;
+    }
+  }
+  op_lists.push_back(std::to_string(op_offset));
 
   // --- xpmc_model.h
   std::string h = "/* Generated by xpmc export firmware: do not edit (docs/firmware.md).\n" + comment + " */\n";
@@ -421,21 +534,13 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
   def("XPMC_COLONIES", m.colonies().size(), "colonies");
   def("XPMC_AGENTS", m.agents().size(), "agents");
   def("XPMC_RULES", m.rules().size(), "rules of all programs");
-  h += fmt::format("#define {:<24} {} /* indices into xpmc_rules */\n", "XPMC_RULE_INDEX_T",
-                   distinct_rules(m) > 255 ? "uint16_t" : "uint8_t");
-  {
-    const PrefilterTables t = prefilter_of(m, l);
-    auto type = [](std::size_t bits) { return bits <= 8 ? "uint8_t" : bits <= 16 ? "uint16_t" : "uint32_t"; };
-    h += fmt::format("#define {:<24} {} /* a program's needed agent objects as bits */\n", "XPMC_MASK_T",
-                     type(t.bits));
-    h += fmt::format("#define {:<24} {} /* the environment cells it takes from as bits */\n", "XPMC_CELL_MASK_T",
-                     type(t.tracked_cells.size()));
-    def("XPMC_TRACKED_CELLS", all_indexed ? 0 : t.tracked_cells.size(), "cells whose presence is a bit");
-    h += fmt::format("#define {:<24} {} /* 1: some agent is not indexed, and its programs get the quick test */\n",
-                     "XPMC_QUICK_TEST", all_indexed ? 0 : 1);
-  }
+  def("XPMC_CONTENTS", contents, "agents' contents, all agents together");
+  def("XPMC_OP_LISTS", lists.lists.size(), "distinct lists of count changes");
+  h += fmt::format("#define {:<24} {} /* offsets into xpmc_choices */\n", "XPMC_CHOICE_INDEX_T",
+                   choice_offset > 255 ? "uint16_t" : "uint8_t");
+  h += fmt::format("#define {:<24} {} /* offsets into xpmc_ops */\n", "XPMC_OP_INDEX_T",
+                   op_offset > 255 ? "uint16_t" : "uint8_t");
   def("XPMC_SLOTS", l.slots, "objects the agents hold");
-  def("XPMC_SLOTS_ALLOC", std::max<std::uint32_t>(l.slots, 1), "");
   def("XPMC_CELLS", cells, "environment counts kept");
   def("XPMC_CELLS_ALLOC", std::max<std::uint32_t>(cells, 1), "");
   def("XPMC_MAX_CAPACITY", max_capacity, "the largest capacity n");
@@ -458,8 +563,6 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
                    motion_agent < 0 ? 0xff : motion_agent);
   h += fmt::format("#define {:<24} 0x{:02x}u /* the LED agent (0xff: none) */\n", "XPMC_LED_AGENT",
                    led_agent < 0 ? 0xff : led_agent);
-  def("XPMC_MOTION_OBJECTS", loop ? loop->motion_objects().size() : 0, "");
-  def("XPMC_LED_OBJECTS", loop ? loop->led_objects().size() : 0, "");
   def("XPMC_ROBOTS", stamp.robots, "robot ids 0 .. XPMC_ROBOTS - 1 (wildcard expansion)");
   def("XPMC_ROBOT_ID", stamp.robot_id, "this robot's own id");
   def("XPMC_MESSAGE_ID_LIMIT", loop ? std::min<std::uint32_t>(loop->profile().message_id_limit, 56) : 56,
@@ -499,137 +602,47 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
   // --- xpmc_model.c
   std::string c = "/* Generated by xpmc export firmware: do not edit (docs/firmware.md).\n" + comment + " */\n";
   c += "#include \"xpmc_runtime.h\"\n\n";
-  auto cell_text = [](std::uint32_t cell) {
-    return cell == kECell ? std::string("XPMC_E_CELL")
-                          : cell == FirmwareLayout::kNoCell ? std::string("XPMC_NO_CELL") : std::to_string(cell);
-  };
-  auto simple = [&](const model::CompiledSimpleRule& s) {
-    if (!s.is_swap()) return fmt::format("{{{}, {}, 0, XPMC_E_CELL, XPMC_E_CELL}}", s.lhs, s.rhs);
-    const ObjectId e = m.elementary_of(s.env);
-    const std::uint32_t take = s.rhs == e ? kECell : l.cell(s.env, s.rhs);
-    const std::uint32_t give = s.lhs == e ? kECell : l.cell(s.env, s.lhs);
-    return fmt::format("{{{}, {}, {}, {}, {}}}", s.lhs, s.rhs, s.env, cell_text(take), cell_text(give));
-  };
-  // The rules, each distinct one once (programs repeat rules a lot: e->e),
-  // and per program its rules as indices into them.
-  std::vector<std::string> rows, rule_rows, program_rules;
-  std::vector<std::uint32_t> agent_first_rule;
+  std::vector<std::string> rows;
   {
-    std::map<std::string, std::uint32_t> index_of;
-    for (const auto& a : m.agents()) {
-      agent_first_rule.push_back(static_cast<std::uint32_t>(program_rules.size()));
-      for (std::uint32_t p = 0; p < a.program_count; ++p) {
-        const auto& program = m.programs()[a.first_program + p];
-        for (std::uint32_t r = 0; r < program.rule_count; ++r) {
-          const auto& rule = m.rules()[program.first_rule + r];
-          std::string flags;
-          auto add_flag = [&flags](std::string_view f) { flags += (flags.empty() ? "" : " | ") + std::string(f); };
-          if (rule.first.is_swap()) add_flag("XPMC_RULE_SWAP");
-          if (rule.checking) add_flag("XPMC_RULE_CHECKING");
-          if (rule.checking && rule.alternative.is_swap()) add_flag("XPMC_RULE_ALT_SWAP");
-          if (flags.empty()) flags = "0";
-          const std::string row =
-              fmt::format("{{{}, {}, {}}}", flags, simple(rule.first),
-                          rule.checking ? simple(rule.alternative) : "{0, 0, 0, XPMC_E_CELL, XPMC_E_CELL}");
-          auto [it, fresh] = index_of.emplace(row, static_cast<std::uint32_t>(rule_rows.size()));
-          if (fresh) {
-            const std::string text = rule.source ? comment_safe(model::print(*rule.source)) : std::string();
-            rule_rows.push_back(fmt::format("{} /* {} */", row, text));
-          }
-          program_rules.push_back(std::to_string(it->second));
-        }
-      }
-    }
-  }
-  table(c, "xpmc_rule_t", "xpmc_rules", rule_rows, "{0, {0, 0, 0, 0, 0}, {0, 0, 0, 0, 0}}");
-  table(c, "xpmc_rule_index_t", "xpmc_program_rules", program_rules, "0");
-  rows.clear();
-  for (std::uint32_t i = 0; i < m.agents().size(); ++i) {
-    const auto& a = m.agents()[i];
-    rows.push_back(fmt::format("{{{}, {}, {}, {}, {}}} /* {} */", agent_first_rule[i], a.first_program,
-                               a.program_count, a.first_slot, a.capacity, a.name));
-  }
-  // The quick test of the choice: per agent, a bit for each object its
-  // programs' plain rules need (the first 32 such objects), and per
-  // program the bits it needs; a program whose bits the agent's objects do
-  // not all set cannot be applicable, and the full check is skipped.
-  const PrefilterTables prefilter = all_indexed ? PrefilterTables{} : prefilter_of(m, l);
-  if (!all_indexed) {
-    std::vector<std::string> bits;
-    for (std::size_t i = 0; i < prefilter.agent_bits.size(); ++i) {
-      bits.push_back(prefilter.agent_bits[i] == 0xff ? std::string("0xff") : std::to_string(prefilter.agent_bits[i]));
-    }
-    table(c, "uint8_t", "xpmc_agent_bits", bits, "0xff");
-    std::vector<std::string> needs;
-    for (auto n : prefilter.program_need) needs.push_back(fmt::format("0x{:x}u", n));
-    table(c, "xpmc_mask_t", "xpmc_program_need", needs, "0");
-    std::vector<std::string> cells_rows, tracked;
-    for (auto n : prefilter.program_cells) cells_rows.push_back(fmt::format("0x{:x}u", n));
-    table(c, "xpmc_cell_mask_t", "xpmc_program_cells", cells_rows, "0");
-    for (auto cell : prefilter.tracked_cells) tracked.push_back(std::to_string(cell));
-    table(c, "uint8_t", "xpmc_tracked_cells", tracked, "0");
-  }
-  // The content index (content_index above): per agent its contents,
-  // sorted, each with its candidate programs; per program without a
-  // checking rule, the cells it takes from with how many it needs (all its
-  // check once the agent's objects are known to fit).
-  {
-    std::vector<std::string> agent_rows, content_bytes, spans, candidates;
+    std::vector<std::string> agent_rows, content_rows, initial;
+    std::uint32_t first = 0;
     for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
-      const ContentIndex& index = indexes[a];
-      agent_rows.push_back(fmt::format("{{{}, {}}} /* {}{} */", spans.size(), index.contents.size(),
-                                       m.agents()[a].name, index.contents.empty() ? ": too many contents" : ""));
-      for (std::size_t i = 0; i < index.contents.size(); ++i) {
+      const auto& agent = m.agents()[a];
+      const AgentPlan& ap = plan.agents[a];
+      agent_rows.push_back(fmt::format("{{{}, {}, {}, {}}} /* {} */", first, ap.contents.size(), agent.first_slot,
+                                       agent.capacity, agent.name));
+      first += static_cast<std::uint32_t>(ap.contents.size());
+      for (std::size_t k = 0; k < ap.contents.size(); ++k) {
         std::string bytes, names;
-        for (ObjectId o : index.contents[i]) {
+        for (ObjectId o : ap.contents[k]) {
           bytes += fmt::format("{}{}", bytes.empty() ? "" : ", ", o);
           names += (names.empty() ? "" : " ") + m.objects()[o];
         }
         // every content XPMC_MAX_CAPACITY bytes long, so that agents of colonies with another n share the table
-        for (std::size_t pad = index.contents[i].size(); pad < max_capacity; ++pad) bytes += ", 0";
-        content_bytes.push_back(fmt::format("{} /* {} */", bytes, names));
-        spans.push_back(fmt::format("{{{}, {}}}", candidates.size(), index.candidates[i].size()));
-        for (auto p : index.candidates[i]) candidates.push_back(std::to_string(p));
+        for (std::size_t pad = ap.contents[k].size(); pad < max_capacity; ++pad) bytes += ", 0";
+        content_rows.push_back(fmt::format("{} /* {} #{}: {} */", bytes, agent.name, k, names));
       }
+      initial.push_back(fmt::format("{} /* {} */", ap.initial, agent.name));
     }
-    table(c, "xpmc_span_t", "xpmc_agent_contents", agent_rows, "{0, 0}");
-    table(c, "uint8_t", "xpmc_contents", content_bytes, "0");
-    table(c, "xpmc_span_t", "xpmc_content_candidates", spans, "{0, 0}");
-    table(c, "uint8_t", "xpmc_candidate_programs", candidates, "0");
-    std::vector<std::string> takes_rows, pairs;
-    for (std::uint32_t g = 0; g < m.programs().size(); ++g) {
-      const auto& program = m.programs()[g];
-      bool checking = false;
-      std::map<std::uint32_t, std::uint32_t> need;
-      for (std::uint32_t r = program.first_rule; r < program.first_rule + program.rule_count; ++r) {
-        const auto& rule = m.rules()[r];
-        checking = checking || rule.checking;
-        if (rule.first.is_swap() && rule.first.rhs != m.elementary_of(rule.first.env)) {
-          ++need[l.cell(rule.first.env, rule.first.rhs)];
-        }
-      }
-      if (checking) {
-        takes_rows.push_back("{0, 0xff} /* checking rules: the full check */");
-        continue;
-      }
-      takes_rows.push_back(fmt::format("{{{}, {}}}", pairs.size(), need.size()));
-      for (const auto& [cell, count] : need) pairs.push_back(fmt::format("{}, {}", cell_text(cell), count));
-    }
-    table(c, "xpmc_span_t", "xpmc_program_takes", takes_rows, "{0, 0}");
-    table(c, "uint8_t", "xpmc_take_pairs", pairs, "0");
+    table(c, "xpmc_agent_t", "xpmc_agents", agent_rows, "{0, 0, 0, 0}");
+    table(c, "uint8_t", "xpmc_contents", content_rows, "0");
+    table(c, "XPMC_CHOICE_INDEX_T", "xpmc_content_choices", content_choices, "0");
+    c += "const uint8_t xpmc_choices[] XPMC_FLASH = {\n";
+    if (choice_rows.empty()) c += "    0  /* none */\n";
+    for (const auto& row : choice_rows) c += "    " + row + "\n";
+    c += "};\n\n";
+    table(c, "XPMC_OP_INDEX_T", "xpmc_op_lists", op_lists, "0");
+    c += "const uint8_t xpmc_ops[] XPMC_FLASH = {\n";
+    if (op_rows.empty()) c += "    0  /* none */\n";
+    for (const auto& row : op_rows) c += "    " + row + "\n";
+    c += "};\n\n";
+    table(c, "uint8_t", "xpmc_initial_contents", initial, "0");
   }
-  table(c, "xpmc_agent_t", "xpmc_agents", rows, "{0, 0, 0, 0, 0}");
   rows.clear();
   for (const auto& col : m.colonies()) {
     rows.push_back(fmt::format("{{{}, {}}} /* {} */", col.first_agent, col.agent_count, col.name));
   }
   table(c, "xpmc_colony_t", "xpmc_colonies", rows, "{0, 0}");
-  rows.clear();
-  for (std::uint32_t s = 0; s < l.slots; ++s) {
-    const ObjectId o = m.initial().words[s];
-    rows.push_back(fmt::format("{} /* {} */", o, m.objects()[o]));
-  }
-  table(c, "uint8_t", "xpmc_initial_slots", rows, "0");
   std::vector<std::string> counts, objects, envs;
   for (const auto& cell : l.cells) {
     counts.push_back(fmt::format("{} /* {}: {} */", m.initial().words[m.env_word(cell.env, cell.object)],
@@ -659,22 +672,31 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
   }
   table(c, "xpmc_answerable_t", "xpmc_answerables", rows, "{0, 0, 0, 0, 0}");
   table(c, "uint8_t", "xpmc_responses", responses, "0");
-  rows.clear();
-  if (loop) {
-    for (const auto& [o, meaning] : loop->motion_objects()) {
-      rows.push_back(fmt::format("{{{}, {}}} /* {}: {} */", o, static_cast<int>(meaning), m.objects()[o],
-                                 kilobot::to_string(meaning)));
+  // The output module per content of the output agent: its objects in
+  // order, the last one that means something winning (kilobot::RobotLoop).
+  auto meanings = [&](std::int32_t agent, const auto& objects, std::string_view name) {
+    std::vector<std::string> out;
+    if (agent >= 0) {
+      const AgentPlan& ap = plan.agents[static_cast<std::uint32_t>(agent)];
+      for (std::size_t k = 0; k < ap.contents.size(); ++k) {
+        std::string row = fmt::format("0xff /* #{}: none */", k);
+        for (ObjectId o : ap.contents[k]) {
+          for (const auto& [object, what] : objects) {
+            if (object == o) {
+              row = fmt::format("{} /* #{}: {}, {} */", static_cast<int>(what), k, m.objects()[o],
+                                kilobot::to_string(what));
+            }
+          }
+        }
+        out.push_back(std::move(row));
+      }
     }
-  }
-  table(c, "xpmc_output_t", "xpmc_motion_objects", rows, "{0, 0}");
-  rows.clear();
-  if (loop) {
-    for (const auto& [o, meaning] : loop->led_objects()) {
-      rows.push_back(fmt::format("{{{}, {}}} /* {}: {} */", o, static_cast<int>(meaning), m.objects()[o],
-                                 kilobot::to_string(meaning)));
-    }
-  }
-  table(c, "xpmc_output_t", "xpmc_led_objects", rows, "{0, 0}");
+    table(c, "uint8_t", name, out, "0xff");
+  };
+  const std::vector<std::pair<ObjectId, kilobot::Motion>> no_motion;
+  const std::vector<std::pair<ObjectId, kilobot::Colour>> no_colour;
+  meanings(motion_agent, loop ? loop->motion_objects() : no_motion, "xpmc_motion_of");
+  meanings(led_agent, loop ? loop->led_objects() : no_colour, "xpmc_led_of");
   // d_next's answers by robot id: S_<id> for a close neighbour, B_<id> for a far one.
   for (const char* prefix : {"S_", "B_"}) {
     rows.clear();

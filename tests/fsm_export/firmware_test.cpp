@@ -81,8 +81,7 @@ std::optional<fs::path> compiler() {
 class FirmwareAgreement : public ::testing::TestWithParam<fs::path> {};
 
 // The step: runtime and Stepper from one initial configuration, the same
-// draws; with the content index, and (every other model) without it, so
-// that the quick test of the agents it cannot index is tested too.
+// draws.
 TEST_P(FirmwareAgreement, StepsAgreeWithTheStepper) {
   XPMC_REQUIRE_CC(cc);
   std::string error;
@@ -91,10 +90,7 @@ TEST_P(FirmwareAgreement, StepsAgreeWithTheStepper) {
   const auto& m = *f->compiled;
   if (auto why = fw::firmware_unsupported(m)) GTEST_SKIP() << "not exportable: " << *why;
   const fw::FirmwareLayout layout = fw::firmware_layout(m);
-  fw::FirmwareTuning tuning;
-  if (seed_of(GetParam()) % 2 == 0) tuning.max_contents = 0;
-  RecordProperty("content_index", tuning.max_contents != 0 ? "yes" : "no");
-  HostFirmware c(*cc, fw::firmware_tables(m, nullptr, test_stamp("test"), tuning), "fw_" + GetParam().stem().string());
+  HostFirmware c(*cc, fw::firmware_tables(m, nullptr, test_stamp("test")), "fw_" + GetParam().stem().string());
   ASSERT_TRUE(c.failure().empty()) << c.failure();
 
   xpmc::model::Stepper stepper(m, xpmc::model::Mode::lulu);

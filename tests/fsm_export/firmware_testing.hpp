@@ -34,7 +34,12 @@ uint8_t shim_requested(uint8_t k) { return xpmc_robot_requested(&robot, k); }
 void shim_answer(uint8_t agent, uint8_t response) { xpmc_robot_answer(&robot, agent, response); }
 uint8_t shim_tick(xpmc_below_fn below, void *context) { return xpmc_robot_tick(&robot, below, context); }
 const xpmc_robot_t *shim_robot(void) { return &robot; }
-const uint8_t *shim_slots(void) { return robot.config.slots; }
+static uint8_t slots[XPMC_SLOTS + 1];
+const uint8_t *shim_slots(void) {
+  uint8_t a;
+  for (a = 0; a < XPMC_AGENTS; ++a) xpmc_agent_objects(&robot.config, a, slots + XPMC_READ8(&xpmc_agents[a].first_slot));
+  return slots;
+}
 const uint8_t *shim_counts(void) { return robot.config.counts; }
 const uint8_t *shim_halted(void) { return robot.config.halted; }
 uint8_t shim_status(void) { return robot.config.status; }

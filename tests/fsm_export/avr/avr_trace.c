@@ -108,7 +108,11 @@ int main(void) {
     put(' ');
     hex16(step_cycles);
     put(' ');
-    for (i = 0; i < XPMC_SLOTS; ++i) hex8(robot.config.slots[i]);
+    for (i = 0; i < XPMC_AGENTS; ++i) {
+      uint8_t objects[XPMC_MAX_CAPACITY], k;
+      xpmc_agent_objects(&robot.config, i, objects);
+      for (k = 0; k < pgm_read_byte(&xpmc_agents[i].capacity); ++k) hex8(objects[k]);
+    }
     for (i = 0; i < XPMC_CELLS; ++i) hex8(robot.config.counts[i]);
     for (i = 0; i < XPMC_COLONIES; ++i) hex8(robot.config.halted[i]);
     hex8(robot.config.status);

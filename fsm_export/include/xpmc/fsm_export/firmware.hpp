@@ -2,8 +2,9 @@
 // the project's firmware runtime (fsm_export/runtime/, docs/firmware.md),
 // with the Kilobot loop's tables when a robot loop is given, and the stamp
 // of what was verified. The runtime reads the tables from flash on AVR and
-// keeps a configuration in static memory: agents' objects as ids, and one
-// uint8_t count per (environment, object) pair that can ever be non-zero.
+// keeps a configuration in static memory: each agent's content as its
+// number among the contents the agent can have, and one uint8_t count per
+// (environment, object) pair that can ever be non-zero.
 #pragma once
 
 #include <cstdint>
@@ -43,7 +44,9 @@ struct FirmwareLayout {
 /// Why `model` (with `loop`, when given) cannot be exported, or nothing:
 /// ids, counts and indices must fit the runtime's bytes (at most 255
 /// objects, 254 agents and count cells, 255 programs per agent and slots,
-/// capacity 16); a robot's colony must be a single one.
+/// capacity 16, 254 contents per agent, 6 checking rules that swap with a
+/// counted object per program, 255 distinct lists of count changes); a
+/// robot's colony must be a single one.
 std::optional<std::string> firmware_unsupported(const model::CompiledModel& model,
                                                 const kilobot::RobotLoop* loop = nullptr);
 
@@ -77,20 +80,11 @@ struct FirmwareFile {
   std::string text;
 };
 
-/// How the tables trade flash for cycles. The content index lists, per
-/// agent, every content it can have (an over-approximation from the agent's
-/// own programs and the input module's answers) with the programs that can
-/// be applicable there; an agent with more contents than `max_contents` is
-/// not indexed, and its programs get a quick bit-mask test instead.
-struct FirmwareTuning {
-  std::size_t max_contents = 96;
-};
-
 /// xpmc_model.h and xpmc_model.c: sizes and object ids as macros, the
 /// tables, the initial configuration and the stamp. Throws
 /// std::invalid_argument when firmware_unsupported() says why.
 std::vector<FirmwareFile> firmware_tables(const model::CompiledModel& model, const kilobot::RobotLoop* loop,
-                                          const FirmwareStamp& stamp, const FirmwareTuning& tuning = {});
+                                          const FirmwareStamp& stamp);
 
 /// The runtime's own files, the same for every model: xpmc_runtime.h,
 /// xpmc_runtime.c, the Kilobot glue xpmc_kilobot.c, and kilolib.h (the
