@@ -8,32 +8,31 @@
  * chosen program's count changes and sets the agent's new content. */
 #include "xpmc_runtime.h"
 
-#include <string.h>
-
 xpmc_error_t xpmc_last_error;
 
-/* The configuration as the step found it, put back when the step fails. */
-static xpmc_config_t before;
 /* Table sizes as variables: a loop over an empty table stays free of
  * always-false comparison warnings. */
 static const uint8_t receivable_count = XPMC_RECEIVABLE;
 static const uint8_t answerable_count = XPMC_ANSWERABLE;
 static const uint8_t cell_count = XPMC_CELLS;
-/* Each agent's choice: its program (0xff: none) and where its (result,
- * operation list) pair is in xpmc_choices. */
+/* Each agent's choice: its program (0xff: none) and where its variant's
+ * (result, operations) triple is in xpmc_choices. */
 static uint8_t chosen_program[XPMC_AGENTS];
-static uint16_t chosen_pair[XPMC_AGENTS];
+static const uint8_t *chosen_pair[XPMC_AGENTS];
+/* The agents that have run in this step, in order, and the content each
+ * had before: what a failing step takes back. */
+static uint8_t executed_agents[XPMC_AGENTS];
+static uint8_t chosen_from[XPMC_AGENTS];
 /* The first applicable programs of the agent choosing now, kept so that
  * the drawn one need not be searched for again. */
 #ifndef XPMC_CANDIDATES
 #define XPMC_CANDIDATES 8u
 #endif
 static uint8_t candidate_program[XPMC_CANDIDATES];
-static uint16_t candidate_pair[XPMC_CANDIDATES];
+static const uint8_t *candidate_pair[XPMC_CANDIDATES];
 
 #define AGENT_FIRST_CONTENT(a) XPMC_READ16(&xpmc_agents[a].first_content)
 #define AGENT_CAPACITY(a) XPMC_READ8(&xpmc_agents[a].capacity)
-#define CHOICE(i) XPMC_READ8(&xpmc_choices[i])
 
 /* The bytes of agent a's content number k. */
 static const uint8_t *content_bytes(uint8_t a, uint8_t k) {
@@ -54,57 +53,22 @@ void xpmc_agent_objects(const xpmc_config_t *config, uint8_t a, uint8_t *out) {
   for (i = 0; i < AGENT_CAPACITY(a); ++i) out[i] = XPMC_READ8(&bytes[i]);
 }
 
-/* Operation list `list`: its first and end offsets in xpmc_ops. */
-static uint16_t ops_first(uint8_t list) { return (uint16_t)XPMC_READ_SIZED(&xpmc_op_lists[list]); }
-static uint16_t ops_end(uint8_t list) { return (uint16_t)XPMC_READ_SIZED(&xpmc_op_lists[list + 1]); }
+/* A variant's operations: the offset in xpmc_ops at pair + 1. */
+#define OPS_OF(pair) (xpmc_ops + (uint16_t)(XPMC_READ8((pair) + 1) | (uint16_t)XPMC_READ8((pair) + 2) << 8))
 
-/* Whether every cell operation list `list` takes from holds what it needs
- * (the aggregate check of section 4 on the environments' side). */
-static uint8_t takes_fit(const xpmc_config_t *c, uint8_t list) {
-  uint16_t i = ops_first(list);
-  const uint16_t end = ops_end(list);
-  for (; i < end; i += 3) {
-    const uint8_t take = XPMC_READ8(&xpmc_ops[i + 1]);
-    if (take != XPMC_E_CELL && c->counts[take] <= (XPMC_READ8(&xpmc_ops[i]) & 15u)) return 0;
+/* Whether every cell the operations at q take from holds what they need
+ * there (the aggregate check of section 4 on the environments' side). */
+static uint8_t takes_fit(const xpmc_config_t *c, const uint8_t *q) {
+  uint8_t t = XPMC_NEXT8(q);
+  while (t-- != 0) {
+    const uint8_t need = XPMC_NEXT8(q); /* minus one */
+    if (c->counts[XPMC_NEXT8(q)] <= need) return 0;
   }
   return 1;
 }
 
-/* Section 4, mode lulu, for agent a on `c`: its applicable programs in
- * program order. Returns how many there are, keeping the first
- * XPMC_CANDIDATES; with pick != 0xff, stops at the pick-th one instead and
- * makes it the agent's choice. */
-static uint8_t scan(const xpmc_config_t *c, uint8_t a, uint8_t pick) {
-  const uint16_t content = (uint16_t)(AGENT_FIRST_CONTENT(a) + c->content[a]);
-  uint16_t at = (uint16_t)XPMC_READ_SIZED(&xpmc_content_choices[content]);
-  const uint16_t end = (uint16_t)XPMC_READ_SIZED(&xpmc_content_choices[content + 1]);
-  uint8_t k = 0;
-  while (at < end) {
-    const uint8_t p = CHOICE(at);
-    const uint8_t m = CHOICE(at + 1);
-    uint8_t j, variant = 0;
-    uint16_t pair;
-    /* the selection: a checking rule's alternative where its first rule's swap finds nothing */
-    for (j = 0; j < m; ++j) {
-      if (c->counts[CHOICE(at + 2 + j)] == 0) variant |= (uint8_t)(1u << j);
-    }
-    pair = (uint16_t)(at + 2 + m + 2 * variant);
-    at = (uint16_t)(at + 2 + m + (2u << m));
-    if (CHOICE(pair) == XPMC_NO_CONTENT || !takes_fit(c, CHOICE(pair + 1))) continue;
-    if (pick == 0xffu) {
-      if (k < XPMC_CANDIDATES) {
-        candidate_program[k] = p;
-        candidate_pair[k] = pair;
-      }
-    } else if (k == pick) {
-      chosen_program[a] = p;
-      chosen_pair[a] = pair;
-      return k;
-    }
-    ++k;
-  }
-  return k;
-}
+/* The operations proper, past the checks at q. */
+static const uint8_t *ops_proper(const uint8_t *q) { return q + 1 + 2 * XPMC_READ8(q); }
 
 static uint8_t fail(uint8_t a, uint8_t p, uint8_t r, uint8_t object, uint8_t env, uint8_t in_agent, uint8_t result) {
   xpmc_last_error.agent = a;
@@ -116,63 +80,140 @@ static uint8_t fail(uint8_t a, uint8_t p, uint8_t r, uint8_t object, uint8_t env
   return result;
 }
 
+/* Takes back the operations from q (a count, then the operations) up to
+ * `done`: what an agent did before its step failed. Counts wrap as
+ * uint8_t, so the order of taking back does not matter. */
+static void undo(xpmc_config_t *c, const uint8_t *q, const uint8_t *done) {
+  ++q;
+  while (q < done) {
+    const uint8_t take = XPMC_READ8(q + 1);
+    const uint8_t give = XPMC_READ8(q + 2);
+    if (take != XPMC_E_CELL) ++c->counts[take];
+    if (give != XPMC_E_CELL) --c->counts[give];
+    q += 3;
+  }
+}
+
 /* Section 5, step 2: agent a runs its chosen program rule by rule against
  * the environments as earlier agents left them. Its own objects were
- * checked at the choice, and only it changes them. */
+ * checked at the choice, and only it changes them. On failure, what it
+ * did is taken back. */
 static uint8_t execute(xpmc_config_t *c, uint8_t a) {
-  const uint16_t pair = chosen_pair[a];
-  const uint8_t list = CHOICE(pair + 1);
-  uint16_t i = ops_first(list);
-  const uint16_t end = ops_end(list);
-  for (; i < end; i += 3) {
-    const uint8_t take = XPMC_READ8(&xpmc_ops[i + 1]);
-    const uint8_t give = XPMC_READ8(&xpmc_ops[i + 2]);
+  const uint8_t *pair = chosen_pair[a];
+  const uint8_t *const first = ops_proper(OPS_OF(pair));
+  const uint8_t *q = first;
+  uint8_t n = XPMC_NEXT8(q);
+  while (n-- != 0) {
+    const uint8_t *const op = q;
+    const uint8_t rule = XPMC_NEXT8(q);
+    const uint8_t take = XPMC_NEXT8(q);
+    const uint8_t give = XPMC_NEXT8(q);
+    uint8_t cell = 0xffu, result = XPMC_FINISHED;
     if (take != XPMC_E_CELL) {
       if (c->counts[take] == 0) {
-        return fail(a, chosen_program[a], (uint8_t)(XPMC_READ8(&xpmc_ops[i]) >> 4), XPMC_READ8(&xpmc_cell_object[take]),
-                    XPMC_READ8(&xpmc_cell_env[take]), 0, XPMC_ERROR);
+        cell = take;
+        result = XPMC_ERROR;
+      } else {
+        --c->counts[take];
       }
-      --c->counts[take];
     }
-    if (give != XPMC_E_CELL) {
+    if (result == XPMC_FINISHED && give != XPMC_E_CELL) {
       if (c->counts[give] == 0xffu) {
-        return fail(a, chosen_program[a], (uint8_t)(XPMC_READ8(&xpmc_ops[i]) >> 4), XPMC_READ8(&xpmc_cell_object[give]),
-                    XPMC_READ8(&xpmc_cell_env[give]), 0, XPMC_OVERFLOW);
+        if (take != XPMC_E_CELL) ++c->counts[take];
+        cell = give;
+        result = XPMC_OVERFLOW;
+      } else {
+        ++c->counts[give];
       }
-      ++c->counts[give];
+    }
+    if (result != XPMC_FINISHED) {
+      undo(c, first, op);
+      return fail(a, chosen_program[a], rule, XPMC_READ8(&xpmc_cell_object[cell]), XPMC_READ8(&xpmc_cell_env[cell]),
+                  0, result);
     }
   }
-  c->content[a] = CHOICE(pair);
+  chosen_from[a] = c->content[a];
+  c->content[a] = XPMC_READ8(pair);
   return XPMC_FINISHED;
 }
 
+/* A colony's halted flag while a step runs: 2 marks "halted by this step",
+ * which becomes 1 when the step finishes and 0 when it does not. */
+static void settle_halted(xpmc_config_t *c, uint8_t finished) {
+  uint8_t col;
+  for (col = 0; col < XPMC_COLONIES; ++col) {
+    if (c->halted[col] == 2) c->halted[col] = finished;
+  }
+}
+
 uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
-  uint8_t col, a, acted = 0;
+  uint8_t col, a, executed = 0, acted = 0;
   if (config->status == XPMC_STATUS_ERROR) return XPMC_ERROR;
   if (config->status == XPMC_STATUS_OVERFLOW) return XPMC_OVERFLOW;
-  memcpy(&before, config, sizeof before);
   for (col = 0; col < XPMC_COLONIES; ++col) {
     const uint8_t first = XPMC_READ8(&xpmc_colonies[col].first_agent);
     const uint8_t end = (uint8_t)(first + XPMC_READ8(&xpmc_colonies[col].agent_count));
     uint8_t any = 0;
     if (config->halted[col]) continue; /* Lulu skips a halted colony for good */
-    /* 1. choice, on one snapshot: each agent among its applicable programs */
+    /* 1. choice, on one snapshot: each agent among its applicable programs,
+     *    in program order; the drawn one is among the first XPMC_CANDIDATES
+     *    kept, or the walk goes again to find it */
     for (a = first; a < end; ++a) {
-      uint8_t k, pick;
+      const uint16_t content = (uint16_t)(AGENT_FIRST_CONTENT(a) + config->content[a]);
+      const uint8_t *const from = xpmc_choices + XPMC_READ_SIZED(&xpmc_content_choices[content]);
+      const uint8_t *const to = xpmc_choices + XPMC_READ_SIZED(&xpmc_content_choices[content + 1]);
+      uint8_t pick = 0xffu, k;
       chosen_program[a] = 0xffu;
-      k = scan(config, a, 0xffu);
-      if (k == 0) continue;
-      pick = below(context, k);
-      if (pick < XPMC_CANDIDATES) {
-        chosen_program[a] = candidate_program[pick];
-        chosen_pair[a] = candidate_pair[pick];
-      } else { /* past the ones kept: look again */
-        scan(config, a, pick);
+    walk:
+      {
+        const uint8_t *q = from;
+        k = 0;
+        while (q < to) {
+          const uint8_t p = XPMC_NEXT8(q);
+          const uint8_t m = XPMC_NEXT8(q);
+          const uint8_t *pair;
+          if (m == 0) { /* one variant, its check first */
+            uint8_t t = XPMC_NEXT8(q), fits = 1;
+            while (t-- != 0) {
+              const uint8_t need = XPMC_NEXT8(q); /* minus one */
+              if (config->counts[XPMC_NEXT8(q)] <= need) fits = 0;
+            }
+            pair = q;
+            q += 3;
+            if (!fits) continue;
+          } else {
+            /* the selection: a checking rule's alternative where its first
+             * rule's swap finds nothing; variant v's triple is at 3 v */
+            uint8_t j, step = 3, offset = 0;
+            for (j = 0; j < m; ++j, step = (uint8_t)(step << 1)) {
+              if (config->counts[XPMC_NEXT8(q)] == 0) offset = (uint8_t)(offset + step);
+            }
+            pair = q + offset;
+            q += step; /* 3 << m */
+            if (XPMC_READ8(pair) == XPMC_NO_CONTENT || !takes_fit(config, OPS_OF(pair))) continue;
+          }
+          if (pick == 0xffu) {
+            if (k < XPMC_CANDIDATES) {
+              candidate_program[k] = p;
+              candidate_pair[k] = pair;
+            }
+          } else if (k == pick) {
+            chosen_program[a] = p;
+            chosen_pair[a] = pair;
+            break;
+          }
+          ++k;
+        }
       }
+      if (pick != 0xffu || k == 0) continue;
       any = 1;
+      pick = below(context, k);
+      if (pick >= XPMC_CANDIDATES) goto walk; /* past the ones kept */
+      chosen_program[a] = candidate_program[pick];
+      chosen_pair[a] = candidate_pair[pick];
     }
     if (!any) {
-      if (XPMC_COLONIES > 1) config->halted[col] = 1;
+      if (XPMC_COLONIES > 1) config->halted[col] = 2;
       continue;
     }
     acted = 1;
@@ -182,17 +223,22 @@ uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
       if (chosen_program[a] == 0xffu) continue;
       result = execute(config, a);
       if (result != XPMC_FINISHED) {
-        memcpy(config, &before, sizeof before);
+        /* the configuration as it was: what earlier agents did is taken back */
+        while (executed != 0) {
+          const uint8_t b = executed_agents[--executed];
+          const uint8_t *const ops = ops_proper(OPS_OF(chosen_pair[b]));
+          undo(config, ops, ops + 1 + 3 * XPMC_READ8(ops));
+          config->content[b] = chosen_from[b];
+        }
+        if (XPMC_COLONIES > 1) settle_halted(config, 0);
         config->status = result == XPMC_OVERFLOW ? XPMC_STATUS_OVERFLOW : XPMC_STATUS_ERROR;
         return result;
       }
+      executed_agents[executed++] = a;
     }
   }
-  if (!acted) { /* halted: the configuration stays as it was, halted flags too */
-    memcpy(config, &before, sizeof before);
-    return XPMC_HALTED;
-  }
-  return XPMC_FINISHED;
+  if (XPMC_COLONIES > 1) settle_halted(config, acted);
+  return acted ? XPMC_FINISHED : XPMC_HALTED; /* halted: nothing changed */
 }
 
 /* --- the robot's loop (section 7) ----------------------------------------- */

@@ -22,11 +22,19 @@
 #define XPMC_READ8(p) pgm_read_byte(p)
 #define XPMC_READ16(p) pgm_read_word(p)
 #define XPMC_READ_SIZED(p) (sizeof(*(p)) == 1 ? pgm_read_byte(p) : pgm_read_word(p))
+/* The byte at q, and q moves on (lpm Z+). */
+#define XPMC_NEXT8(q)                                                     \
+  (__extension__({                                                        \
+    uint8_t next8_;                                                       \
+    __asm__ __volatile__("lpm %0, Z+" : "=r"(next8_), "=z"(q) : "1"(q)); \
+    next8_;                                                               \
+  }))
 #else
 #define XPMC_FLASH
 #define XPMC_READ8(p) (*(const uint8_t *)(p))
 #define XPMC_READ16(p) (*(const uint16_t *)(p))
 #define XPMC_READ_SIZED(p) (*(p))
+#define XPMC_NEXT8(q) (*(q)++)
 #endif
 
 #ifdef __cplusplus
@@ -127,22 +135,24 @@ typedef uint8_t (*xpmc_below_fn)(void *context, uint8_t bound);
  * The choices: per content, in xpmc_choices from xpmc_content_choices[c]
  * to xpmc_content_choices[c + 1], the programs that can be applicable
  * there, in program order, each as
- *   p, m, m selector cells, then 2^m pairs (result, operation list).
+ *   p, m, m selector cells, then 2^m triples (result, operations, 16 bits
+ *   low byte first);
+ * with m = 0, the only variant's check (t and its pairs, as at its
+ * operations) comes before its triple instead, for speed.
  * Selector j is the first rule of a checking rule that is a swap: its
  * alternative is selected when selector cell j is empty (bit j of the
- * variant). The variant's pair gives the agent's content after the program
- * (XPMC_NO_CONTENT: the selected left sides are not all in this content)
- * and its operations: per swap that counts, in rule order, the triple
- *   rule << 4 | (need - 1), take cell, give cell
- * (XPMC_E_CELL: nothing taken or given), where need is how many the
- * program has taken from that cell up to this rule: the program is
- * applicable when every take cell holds its need. */
+ * variant). The variant's triple gives the agent's content after the
+ * program (XPMC_NO_CONTENT: the selected left sides are not all in this
+ * content) and the offset of its operations in xpmc_ops:
+ *   t, then t pairs (need - 1, cell): the program is applicable when each
+ *      cell it takes from holds what it takes there;
+ *   n, then n triples (rule, take cell, give cell), one per swap that
+ *      counts, in rule order (XPMC_E_CELL: nothing taken or given). */
 extern const xpmc_agent_t xpmc_agents[] XPMC_FLASH;
 extern const xpmc_colony_t xpmc_colonies[] XPMC_FLASH;
 extern const uint8_t xpmc_contents[] XPMC_FLASH;          /* every agent's contents, XPMC_MAX_CAPACITY bytes each */
 extern const XPMC_CHOICE_INDEX_T xpmc_content_choices[] XPMC_FLASH; /* XPMC_CONTENTS + 1 offsets into xpmc_choices */
 extern const uint8_t xpmc_choices[] XPMC_FLASH;
-extern const XPMC_OP_INDEX_T xpmc_op_lists[] XPMC_FLASH;  /* XPMC_OP_LISTS + 1 offsets into xpmc_ops */
 extern const uint8_t xpmc_ops[] XPMC_FLASH;
 extern const uint8_t xpmc_initial_contents[] XPMC_FLASH;  /* per agent */
 extern const uint8_t xpmc_initial_counts[] XPMC_FLASH;

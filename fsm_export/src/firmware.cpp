@@ -130,7 +130,7 @@ void table(std::string& out, std::string_view type, std::string_view name, const
 
 constexpr std::uint32_t kMaxContents = 254;  // 0xff: "does not fit"
 constexpr std::uint32_t kMaxSelectors = 6;
-constexpr std::uint32_t kMaxOpLists = 255;
+constexpr std::uint32_t kMaxOpBytes = 65535;
 constexpr std::uint32_t kMaxChoiceBytes = 65535;
 
 struct Op {
@@ -316,28 +316,65 @@ std::variant<Plan, std::string> plan_of(const CompiledModel& m, const FirmwareLa
   return plan;
 }
 
-// The distinct operation lists of the variants, numbered in first-use order.
+// A variant's operations as xpmc_ops holds them: t, then per cell it takes
+// from (need - 1, cell) with need its count there, then n, then per
+// operation (rule, take, give), take and give a cell or XPMC_E_CELL.
+std::vector<std::uint32_t> op_bytes(const std::vector<Op>& ops) {
+  std::map<std::uint32_t, std::uint32_t> need;
+  for (const Op& op : ops) {
+    if (op.take != kECell) need[op.take] = std::max(need[op.take], op.need);
+  }
+  std::vector<std::uint32_t> out{static_cast<std::uint32_t>(need.size())};
+  for (const auto& [cell, n] : need) out.insert(out.end(), {n - 1, cell});
+  out.push_back(static_cast<std::uint32_t>(ops.size()));
+  for (const Op& op : ops) out.insert(out.end(), {op.rule, op.take, op.give});
+  return out;
+}
+
+// The distinct operation lists of the variants that some content can run,
+// each once in xpmc_ops, with its offset there.
 struct OpLists {
   std::vector<std::vector<Op>> lists;
-  std::map<std::vector<Op>, std::uint32_t> number;
-  std::uint32_t of(const std::vector<Op>& ops) {
-    auto [it, fresh] = number.emplace(ops, static_cast<std::uint32_t>(lists.size()));
-    if (fresh) lists.push_back(ops);
-    return it->second;
+  std::map<std::vector<Op>, std::uint32_t> offset;
+  std::uint32_t bytes = 0;
+
+  OpLists(const CompiledModel& m, const Plan& plan) {
+    for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
+      for (const auto& here : plan.agents[a].candidates) {
+        for (const auto& cand : here) {
+          const ProgramPlan& program = plan.programs[m.agents()[a].first_program + cand.program];
+          for (std::size_t v = 0; v < program.variants.size(); ++v) {
+            if (cand.results[v] == kNoContent) continue;
+            const auto& ops = program.variants[v].ops;
+            if (offset.emplace(ops, bytes).second) {
+              lists.push_back(ops);
+              bytes += static_cast<std::uint32_t>(op_bytes(ops).size());
+            }
+          }
+        }
+      }
+    }
   }
+  std::uint32_t of(const std::vector<Op>& ops) const { return offset.at(ops); }
 };
 
-// The bytes of xpmc_choices for one candidate: p, m, the selector cells,
-// then per variant (result, operation list).
-std::vector<std::uint32_t> choice_bytes(const Candidate& cand, const ProgramPlan& program, OpLists& lists) {
+// The bytes of xpmc_choices for one candidate: p, m, the selector cells
+// (m = 0: the variant's check instead), then per variant (result, the
+// offset of its operations, low byte first).
+std::vector<std::uint32_t> choice_bytes(const Candidate& cand, const ProgramPlan& program, const OpLists& lists) {
   std::vector<std::uint32_t> out{cand.program, static_cast<std::uint32_t>(program.selector_cells.size())};
+  if (program.selector_cells.empty()) {  // one variant, which fits: its check comes first, inline
+    const auto ops = op_bytes(program.variants[0].ops);
+    out.insert(out.end(), ops.begin(), ops.begin() + 1 + 2 * ops[0]);
+  }
   out.insert(out.end(), program.selector_cells.begin(), program.selector_cells.end());
   for (std::size_t v = 0; v < program.variants.size(); ++v) {
-    out.push_back(cand.results[v]);
-    out.push_back(cand.results[v] == kNoContent ? 0 : lists.of(program.variants[v].ops));
+    const std::uint32_t at = cand.results[v] == kNoContent ? 0 : lists.of(program.variants[v].ops);
+    out.insert(out.end(), {cand.results[v], at & 0xff, at >> 8});
   }
   return out;
 }
+
 }  // namespace
 
 std::uint32_t FirmwareLayout::cell(EnvId env, ObjectId object) const {
@@ -418,8 +455,7 @@ std::optional<std::string> firmware_unsupported(const CompiledModel& m, const ki
   auto plan = plan_of(m, l, loop);
   if (auto* why = std::get_if<std::string>(&plan)) return *why;
   const Plan& p = std::get<Plan>(plan);
-  OpLists lists;
-  lists.of({});
+  const OpLists lists(m, p);
   std::size_t bytes = 0;
   for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
     for (const auto& here : p.agents[a].candidates) {
@@ -428,10 +464,9 @@ std::optional<std::string> firmware_unsupported(const CompiledModel& m, const ki
       }
     }
   }
-  if (lists.lists.size() > kMaxOpLists) {
-    return fmt::format("the programs have {} distinct lists of count changes; the runtime numbers them with a byte "
-                       "(at most {})",
-                       lists.lists.size(), kMaxOpLists);
+  if (lists.bytes > kMaxOpBytes) {
+    return fmt::format("the count changes would take {} bytes; the runtime's offsets are 16 bits (at most {})",
+                       lists.bytes, kMaxOpBytes);
   }
   if (bytes > kMaxChoiceBytes) {
     return fmt::format("the choice tables would take {} bytes; the runtime's offsets are 16 bits (at most {})", bytes,
@@ -487,8 +522,7 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
   for (const auto& a : plan.agents) contents += static_cast<std::uint32_t>(a.contents.size());
 
   // The choice stream and the operation lists (list 0: no operations).
-  OpLists lists;
-  lists.of({});
+  const OpLists lists(m, plan);
   std::vector<std::string> choice_rows, content_choices;
   std::uint32_t choice_offset = 0;
   for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
@@ -509,19 +543,18 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
     }
   }
   content_choices.push_back(std::to_string(choice_offset));
-  std::vector<std::string> op_lists, op_rows;
-  std::uint32_t op_offset = 0;
+  std::vector<std::string> op_rows;
   for (const auto& list : lists.lists) {
-    op_lists.push_back(std::to_string(op_offset));
+    std::string row;
+    for (auto b : op_bytes(list)) row += fmt::format("{}, ", b == kECell ? std::string("XPMC_E_CELL") : std::to_string(b));
+    std::string what;
     for (const Op& op : list) {
-      op_rows.push_back(fmt::format("{}, {}, {}, /* rule {}, need {} */", (op.rule << 4) | (op.need - 1),
-                                    op.take == kECell ? std::string("XPMC_E_CELL") : std::to_string(op.take),
-                                    op.give == kECell ? std::string("XPMC_E_CELL") : std::to_string(op.give), op.rule,
-                                    op.need));
-      op_offset += 3;
+      what += fmt::format("{}rule {}:", what.empty() ? "" : "; ", op.rule);
+      if (op.take != kECell) what += fmt::format(" take {}", m.objects()[l.cells[op.take].object]);
+      if (op.give != kECell) what += fmt::format(" give {}", m.objects()[l.cells[op.give].object]);
     }
+    op_rows.push_back(fmt::format("{}/* @{}: {} */", row, lists.of(list), what.empty() ? "nothing" : what));
   }
-  op_lists.push_back(std::to_string(op_offset));
 
   // --- xpmc_model.h
   std::string h = "/* Generated by xpmc export firmware: do not edit (docs/firmware.md).\n" + comment + " */\n";
@@ -538,8 +571,6 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
   def("XPMC_OP_LISTS", lists.lists.size(), "distinct lists of count changes");
   h += fmt::format("#define {:<24} {} /* offsets into xpmc_choices */\n", "XPMC_CHOICE_INDEX_T",
                    choice_offset > 255 ? "uint16_t" : "uint8_t");
-  h += fmt::format("#define {:<24} {} /* offsets into xpmc_ops */\n", "XPMC_OP_INDEX_T",
-                   op_offset > 255 ? "uint16_t" : "uint8_t");
   def("XPMC_SLOTS", l.slots, "objects the agents hold");
   def("XPMC_CELLS", cells, "environment counts kept");
   def("XPMC_CELLS_ALLOC", std::max<std::uint32_t>(cells, 1), "");
@@ -631,7 +662,6 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
     if (choice_rows.empty()) c += "    0  /* none */\n";
     for (const auto& row : choice_rows) c += "    " + row + "\n";
     c += "};\n\n";
-    table(c, "XPMC_OP_INDEX_T", "xpmc_op_lists", op_lists, "0");
     c += "const uint8_t xpmc_ops[] XPMC_FLASH = {\n";
     if (op_rows.empty()) c += "    0  /* none */\n";
     for (const auto& row : op_rows) c += "    " + row + "\n";

@@ -162,6 +162,7 @@ class TempDir {
             ("xpmc_spin_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
+    keep_ = std::getenv("XPMC_KEEP_TEST_DIRS") != nullptr;  // for looking at what a test built
   }
   ~TempDir() {
     if (!keep_) {
