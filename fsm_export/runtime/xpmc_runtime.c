@@ -22,7 +22,7 @@ static const uint8_t *chosen_pair[XPMC_AGENTS];
 /* The agents that have run in this step, in order, and the content each
  * had before: what a failing step takes back. */
 static uint8_t executed_agents[XPMC_AGENTS];
-static uint8_t chosen_from[XPMC_AGENTS];
+static XPMC_CHOICE_INDEX_T chosen_from[XPMC_AGENTS];
 /* The first applicable programs of the agent choosing now, kept so that
  * the drawn one need not be searched for again. */
 #ifndef XPMC_CANDIDATES
@@ -39,22 +39,25 @@ static const uint8_t *content_bytes(uint8_t a, uint8_t k) {
   return xpmc_contents + (uint16_t)(AGENT_FIRST_CONTENT(a) + k) * XPMC_MAX_CAPACITY;
 }
 
+/* The number of agent a's content in `config`. */
+#define CONTENT_NUMBER(config, a) XPMC_READ8(xpmc_choices + (config)->content[a])
+
 void xpmc_config_init(xpmc_config_t *config) {
   uint8_t i;
   for (i = 0; i < cell_count; ++i) config->counts[i] = XPMC_READ8(&xpmc_initial_counts[i]);
-  for (i = 0; i < XPMC_AGENTS; ++i) config->content[i] = XPMC_READ8(&xpmc_initial_contents[i]);
+  for (i = 0; i < XPMC_AGENTS; ++i) config->content[i] = XPMC_READ_SIZED(&xpmc_initial_choices[i]);
   for (i = 0; i < XPMC_COLONIES; ++i) config->halted[i] = 0;
   config->status = XPMC_RUNNING;
 }
 
 void xpmc_agent_objects(const xpmc_config_t *config, uint8_t a, uint8_t *out) {
-  const uint8_t *bytes = content_bytes(a, config->content[a]);
+  const uint8_t *bytes = content_bytes(a, CONTENT_NUMBER(config, a));
   uint8_t i;
   for (i = 0; i < AGENT_CAPACITY(a); ++i) out[i] = XPMC_READ8(&bytes[i]);
 }
 
-/* A variant's operations: the offset in xpmc_ops at pair + 1. */
-#define OPS_OF(pair) (xpmc_ops + (uint16_t)(XPMC_READ8((pair) + 1) | (uint16_t)XPMC_READ8((pair) + 2) << 8))
+/* A variant's operations: the offset in xpmc_ops at pair + 2. */
+#define OPS_OF(pair) (xpmc_ops + XPMC_READ_LE16((pair) + 2))
 
 /* Whether every cell the operations at q take from holds what they need
  * there (the aggregate check of section 4 on the environments' side). */
@@ -133,7 +136,7 @@ static uint8_t execute(xpmc_config_t *c, uint8_t a) {
     }
   }
   chosen_from[a] = c->content[a];
-  c->content[a] = XPMC_READ8(pair);
+  c->content[a] = (XPMC_CHOICE_INDEX_T)XPMC_READ_LE16(pair);
   return XPMC_FINISHED;
 }
 
@@ -159,16 +162,15 @@ uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
      *    in program order; the drawn one is among the first XPMC_CANDIDATES
      *    kept, or the walk goes again to find it */
     for (a = first; a < end; ++a) {
-      const uint16_t content = (uint16_t)(AGENT_FIRST_CONTENT(a) + config->content[a]);
-      const uint8_t *const from = xpmc_choices + XPMC_READ_SIZED(&xpmc_content_choices[content]);
-      const uint8_t *const to = xpmc_choices + XPMC_READ_SIZED(&xpmc_content_choices[content + 1]);
+      const uint8_t *const from = xpmc_choices + config->content[a] + 1;
       uint8_t pick = 0xffu, k;
       chosen_program[a] = 0xffu;
     walk:
       {
         const uint8_t *q = from;
+        uint8_t n = XPMC_NEXT8(q);
         k = 0;
-        while (q < to) {
+        while (n-- != 0) {
           const uint8_t p = XPMC_NEXT8(q);
           const uint8_t m = XPMC_NEXT8(q);
           const uint8_t *pair;
@@ -179,18 +181,19 @@ uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
               if (config->counts[XPMC_NEXT8(q)] <= need) fits = 0;
             }
             pair = q;
-            q += 3;
+            q += 4;
             if (!fits) continue;
           } else {
             /* the selection: a checking rule's alternative where its first
-             * rule's swap finds nothing; variant v's triple is at 3 v */
-            uint8_t j, step = 3, offset = 0;
-            for (j = 0; j < m; ++j, step = (uint8_t)(step << 1)) {
-              if (config->counts[XPMC_NEXT8(q)] == 0) offset = (uint8_t)(offset + step);
+             * rule's swap finds nothing; variant v's pair is at 4 v */
+            uint8_t j;
+            uint16_t step = 4, offset = 0;
+            for (j = 0; j < m; ++j, step = (uint16_t)(step << 1)) {
+              if (config->counts[XPMC_NEXT8(q)] == 0) offset = (uint16_t)(offset + step);
             }
             pair = q + offset;
-            q += step; /* 3 << m */
-            if (XPMC_READ8(pair) == XPMC_NO_CONTENT || !takes_fit(config, OPS_OF(pair))) continue;
+            q += step; /* 4 << m */
+            if (XPMC_READ_LE16(pair) == XPMC_NO_CONTENT || !takes_fit(config, OPS_OF(pair))) continue;
           }
           if (pick == 0xffu) {
             if (k < XPMC_CANDIDATES) {
@@ -274,7 +277,7 @@ uint8_t xpmc_robot_receive(xpmc_robot_t *robot, const uint8_t bits[XPMC_MESSAGE_
 uint8_t xpmc_robot_requested(const xpmc_robot_t *robot, uint8_t k) {
   const uint8_t a = XPMC_READ8(&xpmc_answerables[k].agent);
   const uint8_t request = XPMC_READ8(&xpmc_answerables[k].request);
-  const uint8_t *bytes = content_bytes(a, robot->config.content[a]);
+  const uint8_t *bytes = content_bytes(a, CONTENT_NUMBER(&robot->config, a));
   uint8_t i;
   for (i = 0; i < AGENT_CAPACITY(a); ++i) {
     if (XPMC_READ8(&bytes[i]) == request) return 1;
@@ -310,7 +313,8 @@ void xpmc_robot_answer(xpmc_robot_t *robot, uint8_t agent, uint8_t response) {
     for (i = 0; i < capacity && XPMC_READ8(&bytes[i]) == objects[i]; ++i) {
     }
     if (i == capacity) {
-      robot->config.content[agent] = k;
+      robot->config.content[agent] =
+          XPMC_READ_SIZED(&xpmc_content_choices[(uint16_t)(AGENT_FIRST_CONTENT(agent) + k)]);
       return;
     }
   }
@@ -353,13 +357,13 @@ uint8_t xpmc_robot_tick(xpmc_robot_t *robot, xpmc_below_fn below, void *context)
   /* 5. the motors and the LED: what the output agents' contents mean */
 #if XPMC_MOTION_AGENT != 0xff
   {
-    const uint8_t meaning = XPMC_READ8(&xpmc_motion_of[c->content[XPMC_MOTION_AGENT]]);
+    const uint8_t meaning = XPMC_READ8(&xpmc_motion_of[CONTENT_NUMBER(c, XPMC_MOTION_AGENT)]);
     if (meaning != 0xffu) robot->motion = meaning;
   }
 #endif
 #if XPMC_LED_AGENT != 0xff
   {
-    const uint8_t meaning = XPMC_READ8(&xpmc_led_of[c->content[XPMC_LED_AGENT]]);
+    const uint8_t meaning = XPMC_READ8(&xpmc_led_of[CONTENT_NUMBER(c, XPMC_LED_AGENT)]);
     if (meaning != 0xffu) robot->led = meaning;
   }
 #endif

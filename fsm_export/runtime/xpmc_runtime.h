@@ -22,6 +22,7 @@
 #define XPMC_READ8(p) pgm_read_byte(p)
 #define XPMC_READ16(p) pgm_read_word(p)
 #define XPMC_READ_SIZED(p) (sizeof(*(p)) == 1 ? pgm_read_byte(p) : pgm_read_word(p))
+#define XPMC_READ_LE16(p) pgm_read_word(p) /* at any byte address, low byte first */
 /* The byte at q, and q moves on (lpm Z+). */
 #define XPMC_NEXT8(q)                                                     \
   (__extension__({                                                        \
@@ -34,6 +35,7 @@
 #define XPMC_READ8(p) (*(const uint8_t *)(p))
 #define XPMC_READ16(p) (*(const uint16_t *)(p))
 #define XPMC_READ_SIZED(p) (*(p))
+#define XPMC_READ_LE16(p) ((uint16_t)((p)[0] | (uint16_t)(p)[1] << 8))
 #define XPMC_NEXT8(q) (*(q)++)
 #endif
 
@@ -46,7 +48,7 @@ extern "C" {
 #define XPMC_NO_CELL 0xffu
 #define XPMC_E_CELL 0xfeu
 /* A choice's result when its selection does not fit the agent's content. */
-#define XPMC_NO_CONTENT 0xffu
+#define XPMC_NO_CONTENT 0xffffu
 
 /* Step and tick results. */
 #define XPMC_FINISHED 0u
@@ -97,12 +99,14 @@ typedef struct {
   uint8_t cell;
 } xpmc_travel_t;
 
-/* A configuration (semantics.md section 5): each agent's content, as its
- * number; the counts of the objects that can be in each environment; the
- * halted flag of each colony of a swarm; the status. */
+/* A configuration (semantics.md section 5): each agent's content, as where
+ * its entry is in xpmc_choices (its number is the entry's first byte:
+ * xpmc_agent_objects() gives the objects); the counts of the objects that
+ * can be in each environment; the halted flag of each colony of a swarm;
+ * the status. */
 typedef struct {
   uint8_t counts[XPMC_CELLS_ALLOC];
-  uint8_t content[XPMC_AGENTS];
+  XPMC_CHOICE_INDEX_T content[XPMC_AGENTS];
   uint8_t halted[XPMC_COLONIES];
   uint8_t status;
 } xpmc_config_t;
@@ -132,17 +136,17 @@ typedef uint8_t (*xpmc_below_fn)(void *context, uint8_t bound);
 
 /* The tables (xpmc_model.c).
  *
- * The choices: per content, in xpmc_choices from xpmc_content_choices[c]
- * to xpmc_content_choices[c + 1], the programs that can be applicable
- * there, in program order, each as
- *   p, m, m selector cells, then 2^m triples (result, operations, 16 bits
- *   low byte first);
+ * The choices: per content of an agent, its entry in xpmc_choices (at
+ * xpmc_content_choices[first_content + number]): its number, how many
+ * programs can be applicable there, then each of them in program order, as
+ *   p, m, m selector cells, then 2^m pairs (result, operations), each a
+ *   16-bit offset, low byte first;
  * with m = 0, the only variant's check (t and its pairs, as at its
- * operations) comes before its triple instead, for speed.
+ * operations) comes before its pair instead, for speed.
  * Selector j is the first rule of a checking rule that is a swap: its
  * alternative is selected when selector cell j is empty (bit j of the
- * variant). The variant's triple gives the agent's content after the
- * program (XPMC_NO_CONTENT: the selected left sides are not all in this
+ * variant). The variant's pair gives the entry of the agent's content after
+ * the program (XPMC_NO_CONTENT: the selected left sides are not all in this
  * content) and the offset of its operations in xpmc_ops:
  *   t, then t pairs (need - 1, cell): the program is applicable when each
  *      cell it takes from holds what it takes there;
@@ -151,10 +155,10 @@ typedef uint8_t (*xpmc_below_fn)(void *context, uint8_t bound);
 extern const xpmc_agent_t xpmc_agents[] XPMC_FLASH;
 extern const xpmc_colony_t xpmc_colonies[] XPMC_FLASH;
 extern const uint8_t xpmc_contents[] XPMC_FLASH;          /* every agent's contents, XPMC_MAX_CAPACITY bytes each */
-extern const XPMC_CHOICE_INDEX_T xpmc_content_choices[] XPMC_FLASH; /* XPMC_CONTENTS + 1 offsets into xpmc_choices */
+extern const XPMC_CHOICE_INDEX_T xpmc_content_choices[] XPMC_FLASH; /* per content, its entry in xpmc_choices */
 extern const uint8_t xpmc_choices[] XPMC_FLASH;
 extern const uint8_t xpmc_ops[] XPMC_FLASH;
-extern const uint8_t xpmc_initial_contents[] XPMC_FLASH;  /* per agent */
+extern const XPMC_CHOICE_INDEX_T xpmc_initial_choices[] XPMC_FLASH; /* per agent, its initial content's entry */
 extern const uint8_t xpmc_initial_counts[] XPMC_FLASH;
 extern const uint8_t xpmc_cell_object[] XPMC_FLASH; /* the object of each count cell */
 extern const uint8_t xpmc_cell_env[] XPMC_FLASH;    /* its environment */

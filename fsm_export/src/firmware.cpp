@@ -131,7 +131,7 @@ void table(std::string& out, std::string_view type, std::string_view name, const
 constexpr std::uint32_t kMaxContents = 254;  // 0xff: "does not fit"
 constexpr std::uint32_t kMaxSelectors = 6;
 constexpr std::uint32_t kMaxOpBytes = 65535;
-constexpr std::uint32_t kMaxChoiceBytes = 65535;
+constexpr std::uint32_t kMaxChoiceBytes = 65535;  // 0xffff: "does not fit"
 
 struct Op {
   std::uint32_t rule, need, take, give;  // take, give: a cell or kECell
@@ -359,9 +359,12 @@ struct OpLists {
 };
 
 // The bytes of xpmc_choices for one candidate: p, m, the selector cells
-// (m = 0: the variant's check instead), then per variant (result, the
-// offset of its operations, low byte first).
-std::vector<std::uint32_t> choice_bytes(const Candidate& cand, const ProgramPlan& program, const OpLists& lists) {
+// (m = 0: the variant's check instead), then per variant the offset in
+// xpmc_choices of the content it leaves (0xffff: it does not fit here) and
+// the offset of its operations in xpmc_ops, each 16 bits low byte first.
+// `block` gives each of the agent's contents its offset (empty: sizes only).
+std::vector<std::uint32_t> choice_bytes(const Candidate& cand, const ProgramPlan& program, const OpLists& lists,
+                                        const std::vector<std::uint32_t>& block) {
   std::vector<std::uint32_t> out{cand.program, static_cast<std::uint32_t>(program.selector_cells.size())};
   if (program.selector_cells.empty()) {  // one variant, which fits: its check comes first, inline
     const auto ops = op_bytes(program.variants[0].ops);
@@ -369,10 +372,33 @@ std::vector<std::uint32_t> choice_bytes(const Candidate& cand, const ProgramPlan
   }
   out.insert(out.end(), program.selector_cells.begin(), program.selector_cells.end());
   for (std::size_t v = 0; v < program.variants.size(); ++v) {
-    const std::uint32_t at = cand.results[v] == kNoContent ? 0 : lists.of(program.variants[v].ops);
-    out.insert(out.end(), {cand.results[v], at & 0xff, at >> 8});
+    const bool fits = cand.results[v] != kNoContent;
+    const std::uint32_t to = !fits ? 0xffff : block.empty() ? 0 : block[cand.results[v]];
+    const std::uint32_t at = fits ? lists.of(program.variants[v].ops) : 0;
+    out.insert(out.end(), {to & 0xff, to >> 8, at & 0xff, at >> 8});
   }
   return out;
+}
+
+// Where each agent's contents are in xpmc_choices: per content its number
+// (a byte), how many candidates, then the candidates. Sets *bytes to the
+// table's size.
+std::vector<std::vector<std::uint32_t>> choice_blocks(const CompiledModel& m, const Plan& plan, const OpLists& lists,
+                                                      std::size_t* bytes) {
+  std::vector<std::vector<std::uint32_t>> blocks;
+  std::size_t at = 0;
+  for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
+    blocks.emplace_back();
+    for (const auto& here : plan.agents[a].candidates) {
+      blocks.back().push_back(static_cast<std::uint32_t>(std::min<std::size_t>(at, 0xffff)));
+      at += 2;
+      for (const auto& cand : here) {
+        at += choice_bytes(cand, plan.programs[m.agents()[a].first_program + cand.program], lists, {}).size();
+      }
+    }
+  }
+  *bytes = at;
+  return blocks;
 }
 
 }  // namespace
@@ -457,18 +483,12 @@ std::optional<std::string> firmware_unsupported(const CompiledModel& m, const ki
   const Plan& p = std::get<Plan>(plan);
   const OpLists lists(m, p);
   std::size_t bytes = 0;
-  for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
-    for (const auto& here : p.agents[a].candidates) {
-      for (const auto& cand : here) {
-        bytes += choice_bytes(cand, p.programs[m.agents()[a].first_program + cand.program], lists).size();
-      }
-    }
-  }
+  choice_blocks(m, p, lists, &bytes);
   if (lists.bytes > kMaxOpBytes) {
     return fmt::format("the count changes would take {} bytes; the runtime's offsets are 16 bits (at most {})",
                        lists.bytes, kMaxOpBytes);
   }
-  if (bytes > kMaxChoiceBytes) {
+  if (bytes >= kMaxChoiceBytes) {
     return fmt::format("the choice tables would take {} bytes; the runtime's offsets are 16 bits (at most {})", bytes,
                        kMaxChoiceBytes);
   }
@@ -523,26 +543,28 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
 
   // The choice stream and the operation lists (list 0: no operations).
   const OpLists lists(m, plan);
-  std::vector<std::string> choice_rows, content_choices;
-  std::uint32_t choice_offset = 0;
+  std::size_t choice_size = 0;
+  const auto blocks = choice_blocks(m, plan, lists, &choice_size);
+  std::vector<std::string> choice_rows, content_choices, initial_choices;
   for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
     const auto& agent = m.agents()[a];
     const AgentPlan& ap = plan.agents[a];
+    initial_choices.push_back(fmt::format("{} /* {} #{} */", blocks[a][ap.initial], agent.name, ap.initial));
     for (std::size_t k = 0; k < ap.contents.size(); ++k) {
-      content_choices.push_back(std::to_string(choice_offset));
+      content_choices.push_back(fmt::format("{} /* {} #{} */", blocks[a][k], agent.name, k));
+      choice_rows.push_back(fmt::format("{}, {}, /* @{}: {} #{}, {} programs */", k, ap.candidates[k].size(),
+                                        blocks[a][k], agent.name, k, ap.candidates[k].size()));
       for (const auto& cand : ap.candidates[k]) {
         const auto& program = m.programs()[agent.first_program + cand.program];
-        const auto bytes = choice_bytes(cand, plan.programs[agent.first_program + cand.program], lists);
+        const auto bytes = choice_bytes(cand, plan.programs[agent.first_program + cand.program], lists, blocks[a]);
         std::string row;
         for (auto b : bytes) row += fmt::format("{}{}", row.empty() ? "" : ", ", b);
         const std::string text =
             program.source ? comment_safe(model::print(*program.source)) : fmt::format("program {}", cand.program);
         choice_rows.push_back(fmt::format("{}, /* {} #{}: {} */", row, agent.name, k, text));
-        choice_offset += static_cast<std::uint32_t>(bytes.size());
       }
     }
   }
-  content_choices.push_back(std::to_string(choice_offset));
   std::vector<std::string> op_rows;
   for (const auto& list : lists.lists) {
     std::string row;
@@ -570,7 +592,7 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
   def("XPMC_CONTENTS", contents, "agents' contents, all agents together");
   def("XPMC_OP_LISTS", lists.lists.size(), "distinct lists of count changes");
   h += fmt::format("#define {:<24} {} /* offsets into xpmc_choices */\n", "XPMC_CHOICE_INDEX_T",
-                   choice_offset > 255 ? "uint16_t" : "uint8_t");
+                   choice_size > 255 ? "uint16_t" : "uint8_t");
   def("XPMC_SLOTS", l.slots, "objects the agents hold");
   def("XPMC_CELLS", cells, "environment counts kept");
   def("XPMC_CELLS_ALLOC", std::max<std::uint32_t>(cells, 1), "");
@@ -635,7 +657,7 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
   c += "#include \"xpmc_runtime.h\"\n\n";
   std::vector<std::string> rows;
   {
-    std::vector<std::string> agent_rows, content_rows, initial;
+    std::vector<std::string> agent_rows, content_rows;
     std::uint32_t first = 0;
     for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
       const auto& agent = m.agents()[a];
@@ -653,7 +675,6 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
         for (std::size_t pad = ap.contents[k].size(); pad < max_capacity; ++pad) bytes += ", 0";
         content_rows.push_back(fmt::format("{} /* {} #{}: {} */", bytes, agent.name, k, names));
       }
-      initial.push_back(fmt::format("{} /* {} */", ap.initial, agent.name));
     }
     table(c, "xpmc_agent_t", "xpmc_agents", agent_rows, "{0, 0, 0, 0}");
     table(c, "uint8_t", "xpmc_contents", content_rows, "0");
@@ -666,7 +687,7 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
     if (op_rows.empty()) c += "    0  /* none */\n";
     for (const auto& row : op_rows) c += "    " + row + "\n";
     c += "};\n\n";
-    table(c, "uint8_t", "xpmc_initial_contents", initial, "0");
+    table(c, "XPMC_CHOICE_INDEX_T", "xpmc_initial_choices", initial_choices, "0");
   }
   rows.clear();
   for (const auto& col : m.colonies()) {
