@@ -15,13 +15,13 @@ xpmc_error_t xpmc_last_error;
 static const uint8_t receivable_count = XPMC_RECEIVABLE;
 static const uint8_t answerable_count = XPMC_ANSWERABLE;
 static const uint8_t cell_count = XPMC_CELLS;
-/* Each agent's choice: its program (0xff: none) and where its variant's
- * (result, operations) triple is in xpmc_choices. */
+/* The step's choices, in the order made (agent order, colony by colony):
+ * the agent, its program, where its variant's (result, operations) pair is
+ * in xpmc_choices, and, once it has run, the content it had before: what a
+ * failing step takes back. */
+static uint8_t chosen_agent[XPMC_AGENTS];
 static uint8_t chosen_program[XPMC_AGENTS];
 static const uint8_t *chosen_pair[XPMC_AGENTS];
-/* The agents that have run in this step, in order, and the content each
- * had before: what a failing step takes back. */
-static uint8_t executed_agents[XPMC_AGENTS];
 static XPMC_CHOICE_INDEX_T chosen_from[XPMC_AGENTS];
 /* The first applicable programs of the agent choosing now, kept so that
  * the drawn one need not be searched for again. */
@@ -97,12 +97,13 @@ static void undo(xpmc_config_t *c, const uint8_t *q, const uint8_t *done) {
   }
 }
 
-/* Section 5, step 2: agent a runs its chosen program rule by rule against
+/* Section 5, step 2: choice i's agent runs its chosen program rule by rule against
  * the environments as earlier agents left them. Its own objects were
  * checked at the choice, and only it changes them. On failure, what it
  * did is taken back. */
-static uint8_t execute(xpmc_config_t *c, uint8_t a) {
-  const uint8_t *pair = chosen_pair[a];
+static uint8_t execute(xpmc_config_t *c, uint8_t i) {
+  const uint8_t a = chosen_agent[i];
+  const uint8_t *pair = chosen_pair[i];
   const uint8_t *const first = ops_proper(OPS_OF(pair));
   const uint8_t *q = first;
   uint8_t n = XPMC_NEXT8(q);
@@ -131,11 +132,11 @@ static uint8_t execute(xpmc_config_t *c, uint8_t a) {
     }
     if (result != XPMC_FINISHED) {
       undo(c, first, op);
-      return fail(a, chosen_program[a], rule, XPMC_READ8(&xpmc_cell_object[cell]), XPMC_READ8(&xpmc_cell_env[cell]),
+      return fail(a, chosen_program[i], rule, XPMC_READ8(&xpmc_cell_object[cell]), XPMC_READ8(&xpmc_cell_env[cell]),
                   0, result);
     }
   }
-  chosen_from[a] = c->content[a];
+  chosen_from[i] = c->content[a];
   c->content[a] = (XPMC_CHOICE_INDEX_T)XPMC_READ_LE16(pair);
   return XPMC_FINISHED;
 }
@@ -150,25 +151,30 @@ static void settle_halted(xpmc_config_t *c, uint8_t finished) {
 }
 
 uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
-  uint8_t col, a, executed = 0, acted = 0;
+  uint8_t col, a, i, chosen = 0, acted = 0;
   if (config->status == XPMC_STATUS_ERROR) return XPMC_ERROR;
   if (config->status == XPMC_STATUS_OVERFLOW) return XPMC_OVERFLOW;
   for (col = 0; col < XPMC_COLONIES; ++col) {
     const uint8_t first = XPMC_READ8(&xpmc_colonies[col].first_agent);
     const uint8_t end = (uint8_t)(first + XPMC_READ8(&xpmc_colonies[col].agent_count));
-    uint8_t any = 0;
+    const uint8_t start = chosen;
     if (config->halted[col]) continue; /* Lulu skips a halted colony for good */
     /* 1. choice, on one snapshot: each agent among its applicable programs,
      *    in program order; the drawn one is among the first XPMC_CANDIDATES
      *    kept, or the walk goes again to find it */
     for (a = first; a < end; ++a) {
-      const uint8_t *const from = xpmc_choices + config->content[a] + 1;
-      uint8_t pick = 0xffu, k;
-      chosen_program[a] = 0xffu;
+      const uint8_t *from = xpmc_choices + config->content[a] + 1;
+      const uint8_t n_candidates = XPMC_NEXT8(from);
+      uint8_t pick = 0xffu, k, g = XPMC_NEXT8(from);
+      if (g != 0) { /* the gate: with all these cells empty, no candidate applies */
+        uint8_t open = 0;
+        while (g-- != 0) open |= config->counts[XPMC_NEXT8(from)];
+        if (!open) continue;
+      }
     walk:
       {
         const uint8_t *q = from;
-        uint8_t n = XPMC_NEXT8(q);
+        uint8_t n = n_candidates;
         k = 0;
         while (n-- != 0) {
           const uint8_t p = XPMC_NEXT8(q);
@@ -201,43 +207,43 @@ uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
               candidate_pair[k] = pair;
             }
           } else if (k == pick) {
-            chosen_program[a] = p;
-            chosen_pair[a] = pair;
+            chosen_program[chosen] = p;
+            chosen_pair[chosen] = pair;
             break;
           }
           ++k;
         }
       }
-      if (pick != 0xffu || k == 0) continue;
-      any = 1;
+      if (pick != 0xffu) {
+        chosen_agent[chosen++] = a;
+        continue;
+      }
+      if (k == 0) continue;
       pick = below(context, k);
       if (pick >= XPMC_CANDIDATES) goto walk; /* past the ones kept */
-      chosen_program[a] = candidate_program[pick];
-      chosen_pair[a] = candidate_pair[pick];
+      chosen_agent[chosen] = a;
+      chosen_program[chosen] = candidate_program[pick];
+      chosen_pair[chosen++] = candidate_pair[pick];
     }
-    if (!any) {
+    if (chosen == start) {
       if (XPMC_COLONIES > 1) config->halted[col] = 2;
       continue;
     }
     acted = 1;
     /* 2. execution, agents in order */
-    for (a = first; a < end; ++a) {
-      uint8_t result;
-      if (chosen_program[a] == 0xffu) continue;
-      result = execute(config, a);
+    for (i = start; i < chosen; ++i) {
+      const uint8_t result = execute(config, i);
       if (result != XPMC_FINISHED) {
         /* the configuration as it was: what earlier agents did is taken back */
-        while (executed != 0) {
-          const uint8_t b = executed_agents[--executed];
-          const uint8_t *const ops = ops_proper(OPS_OF(chosen_pair[b]));
+        while (i-- != 0) {
+          const uint8_t *const ops = ops_proper(OPS_OF(chosen_pair[i]));
           undo(config, ops, ops + 1 + 3 * XPMC_READ8(ops));
-          config->content[b] = chosen_from[b];
+          config->content[chosen_agent[i]] = chosen_from[i];
         }
         if (XPMC_COLONIES > 1) settle_halted(config, 0);
         config->status = result == XPMC_OVERFLOW ? XPMC_STATUS_OVERFLOW : XPMC_STATUS_ERROR;
         return result;
       }
-      executed_agents[executed++] = a;
     }
   }
   if (XPMC_COLONIES > 1) settle_halted(config, acted);

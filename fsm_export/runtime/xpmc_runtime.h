@@ -138,7 +138,8 @@ typedef uint8_t (*xpmc_below_fn)(void *context, uint8_t bound);
  *
  * The choices: per content of an agent, its entry in xpmc_choices (at
  * xpmc_content_choices[first_content + number]): its number, how many
- * programs can be applicable there, then each of them in program order, as
+ * programs can be applicable there, the gate (g, then g cells: when they
+ * are all empty, none is), then each of them in program order, as
  *   p, m, m selector cells, then 2^m pairs (result, operations), each a
  *   16-bit offset, low byte first;
  * with m = 0, the only variant's check (t and its pairs, as at its

@@ -380,9 +380,27 @@ std::vector<std::uint32_t> choice_bytes(const Candidate& cand, const ProgramPlan
   return out;
 }
 
+// A content's gate: when every candidate has no selector and takes
+// something, one cell each of them takes from (the first); if all of them
+// are empty, none of the candidates is applicable, which the runtime learns
+// from these cells alone. Empty when there is no gate (or it would not pay).
+std::vector<std::uint32_t> gate_of(const std::vector<Candidate>& here, const std::vector<ProgramPlan>& programs,
+                                   std::uint32_t first_program) {
+  std::set<std::uint32_t> cells;
+  for (const auto& cand : here) {
+    const ProgramPlan& program = programs[first_program + cand.program];
+    if (!program.selector_cells.empty()) return {};
+    const auto ops = op_bytes(program.variants[0].ops);
+    if (ops[0] == 0) return {};
+    cells.insert(ops[2]);
+  }
+  if (here.size() < 2) return {};
+  return {cells.begin(), cells.end()};
+}
+
 // Where each agent's contents are in xpmc_choices: per content its number
-// (a byte), how many candidates, then the candidates. Sets *bytes to the
-// table's size.
+// (a byte), how many candidates, its gate (how many cells, then the
+// cells), then the candidates. Sets *bytes to the table's size.
 std::vector<std::vector<std::uint32_t>> choice_blocks(const CompiledModel& m, const Plan& plan, const OpLists& lists,
                                                       std::size_t* bytes) {
   std::vector<std::vector<std::uint32_t>> blocks;
@@ -391,7 +409,7 @@ std::vector<std::vector<std::uint32_t>> choice_blocks(const CompiledModel& m, co
     blocks.emplace_back();
     for (const auto& here : plan.agents[a].candidates) {
       blocks.back().push_back(static_cast<std::uint32_t>(std::min<std::size_t>(at, 0xffff)));
-      at += 2;
+      at += 3 + gate_of(here, plan.programs, m.agents()[a].first_program).size();
       for (const auto& cand : here) {
         at += choice_bytes(cand, plan.programs[m.agents()[a].first_program + cand.program], lists, {}).size();
       }
@@ -552,8 +570,12 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
     initial_choices.push_back(fmt::format("{} /* {} #{} */", blocks[a][ap.initial], agent.name, ap.initial));
     for (std::size_t k = 0; k < ap.contents.size(); ++k) {
       content_choices.push_back(fmt::format("{} /* {} #{} */", blocks[a][k], agent.name, k));
-      choice_rows.push_back(fmt::format("{}, {}, /* @{}: {} #{}, {} programs */", k, ap.candidates[k].size(),
-                                        blocks[a][k], agent.name, k, ap.candidates[k].size()));
+      const auto gate = gate_of(ap.candidates[k], plan.programs, agent.first_program);
+      std::string gate_text = std::to_string(gate.size());
+      for (auto cell : gate) gate_text += fmt::format(", {}", cell);
+      choice_rows.push_back(fmt::format("{}, {}, {}, /* @{}: {} #{}, {} programs{} */", k, ap.candidates[k].size(),
+                                        gate_text, blocks[a][k], agent.name, k, ap.candidates[k].size(),
+                                        gate.empty() ? "" : ", gated"));
       for (const auto& cand : ap.candidates[k]) {
         const auto& program = m.programs()[agent.first_program + cand.program];
         const auto bytes = choice_bytes(cand, plan.programs[agent.first_program + cand.program], lists, blocks[a]);
