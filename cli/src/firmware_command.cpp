@@ -26,8 +26,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The property every export checks: the runtime's counts are uint8_t.
-constexpr const char* kCountProperty = "firmware_counts_fit: counts_fit(255)";
+// The property every export checks: the runtime's counts are uint8_t, and
+// each count stays at most 254 after a tick, so that the copy a message
+// brings into in_global_env before the next step still fits (255 would be
+// exact for the other environments; one bound serves them all).
+constexpr const char* kCountProperty = "firmware_counts_fit: counts_fit(254)";
 
 // Writes `text` to `path` through a temporary file beside it.
 bool write_file(const fs::path& path, const std::string& text, std::ostream& err) {

@@ -56,8 +56,17 @@ typedef struct {
   distance_measurement_t dist;
 } received_t;
 
+#ifdef XPMC_GLUE_TEST /* the host tests read the robot and the answers (tests/fsm_export/glue/) */
+xpmc_robot_t xpmc_glue_robot;
+uint8_t xpmc_glue_answers[XPMC_ANSWERABLE > 0 ? XPMC_ANSWERABLE : 1];
+#define robot xpmc_glue_robot
+#define answers xpmc_glue_answers
+#else
 static xpmc_robot_t robot;
+static uint8_t answers[XPMC_ANSWERABLE > 0 ? XPMC_ANSWERABLE : 1];
+#endif
 static neighbour_t neighbours[XPMC_NEIGHBOURS];
+static const uint8_t answerable_count = XPMC_ANSWERABLE; /* a variable: no always-false comparison warnings */
 static uint8_t next_neighbour; /* where d_next goes on looking */
 static volatile received_t ring[XPMC_RING];
 static volatile uint8_t ring_head, ring_tail;
@@ -209,7 +218,7 @@ static void setup(void) {
 }
 
 static void loop(void) {
-  uint8_t i, answers[XPMC_ANSWERABLE > 0 ? XPMC_ANSWERABLE : 1];
+  uint8_t i;
   if (xpmc_robot_done(&robot)) {
     set_motion(0);
     set_color(colours[robot.led]);
@@ -229,8 +238,8 @@ static void loop(void) {
     process(&r);
   }
   /* 2. the input module: every request held now gets its answer */
-  for (i = 0; i < XPMC_ANSWERABLE; ++i) answers[i] = xpmc_robot_requested(&robot, i) ? sense(i) : 0xffu;
-  for (i = 0; i < XPMC_ANSWERABLE; ++i) {
+  for (i = 0; i < answerable_count; ++i) answers[i] = xpmc_robot_requested(&robot, i) ? sense(i) : 0xffu;
+  for (i = 0; i < answerable_count; ++i) {
     if (answers[i] != 0xffu) xpmc_robot_answer(&robot, XPMC_READ8(&xpmc_answerables[i].agent), answers[i]);
   }
   /* 3 to 5. END, the colony step, the outputs */

@@ -31,7 +31,10 @@ xpmc_test(controller_diff_test SOURCES controller_diff_test.cpp LIBS xpmc::fsm_e
 # model (firmware_test.cpp).
 # The same tables and runtime built with avr-gcc for the ATmega328P and run
 # in simavr (firmware_avr_test.cpp, avr/): the runner links libsimavr.
-xpmc_test(firmware_test SOURCES firmware_test.cpp firmware_avr_test.cpp LIBS xpmc::fsm_export ${CMAKE_DL_LIBS})
+# The Kilobot glue on a fake kilolib for the host (firmware_glue_test.cpp,
+# glue/).
+xpmc_test(firmware_test SOURCES firmware_test.cpp firmware_avr_test.cpp firmware_glue_test.cpp
+          LIBS xpmc::fsm_export ${CMAKE_DL_LIBS})
 if(XPMC_SANITIZE)
   target_compile_definitions(firmware_test PRIVATE XPMC_TEST_SANITIZED)
 endif()
@@ -50,4 +53,4 @@ endif()
 # `xpmc export firmware` through the CLI library.
 xpmc_test(firmware_command_test SOURCES firmware_command_test.cpp LIBS xpmc_cli_commands nlohmann_json::nlohmann_json)
 # compiled on its own in unity builds (XPMC_UNITY): helpers whose names other test files use too
-set_source_files_properties(firmware_avr_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(firmware_avr_test.cpp firmware_glue_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -26,7 +26,12 @@ namespace xpmc::testing {
 // Reads the runtime's state and calls it through plain functions, whatever
 // the model's sizes are.
 inline constexpr const char* kFirmwareShim = R"(#include "xpmc_runtime.h"
+#ifdef XPMC_GLUE_TEST
+extern xpmc_robot_t xpmc_glue_robot; /* the Kilobot glue's own */
+#define robot xpmc_glue_robot
+#else
 static xpmc_robot_t robot;
+#endif
 void shim_init(void) { xpmc_robot_init(&robot); }
 uint8_t shim_step(xpmc_below_fn below, void *context) { return xpmc_step(&robot.config, below, context); }
 uint8_t shim_receive(const uint8_t *bits) { return xpmc_robot_receive(&robot, bits); }
@@ -58,19 +63,23 @@ class HostFirmware {
   /// Writes `files` (the tables) and the runtime into a fresh directory,
   /// compiles them with `cc` (with the sanitizers when this test binary
   /// has them) and loads the library. failure() says why when it could not.
+  /// `sources` are further C files of the directory to compile with them,
+  /// `flags` further compiler flags.
   HostFirmware(const std::filesystem::path& cc, const std::vector<fsm_export::FirmwareFile>& tables,
-               const std::string& tag)
+               const std::string& tag, const std::vector<std::string>& sources = {}, const std::string& flags_more = "")
       : dir_(tag) {
     for (const auto& f : tables) std::ofstream(dir_.path() / f.name, std::ios::binary) << f.text;
     for (const auto& f : fsm_export::firmware_runtime()) std::ofstream(dir_.path() / f.name, std::ios::binary) << f.text;
     std::ofstream(dir_.path() / "shim.c") << kFirmwareShim;
-    std::string flags = "-std=c99 -O1 -g -Wall -Wextra -Wpedantic -Werror -fPIC -shared";
+    std::string flags = "-std=c99 -O1 -g -Wall -Wextra -Wpedantic -Werror -fPIC -shared " + flags_more;
 #ifdef XPMC_TEST_SANITIZED
     flags += " -fsanitize=address,undefined -fno-sanitize-recover=undefined";
 #endif
     const std::string q = shell_quote(dir_.path().string());
-    const std::string cmd = "cd " + q + " && " + shell_quote(cc.string()) + " " + flags +
-                            " -o runtime.so xpmc_runtime.c xpmc_model.c shim.c > cc.log 2>&1";
+    std::string files = "xpmc_runtime.c xpmc_model.c shim.c";
+    for (const auto& s : sources) files += " " + shell_quote(s);
+    const std::string cmd = "cd " + q + " && " + shell_quote(cc.string()) + " " + flags + " -o runtime.so " + files +
+                            " > cc.log 2>&1";
     if (std::system(cmd.c_str()) != 0) {
       failure_ = "cc failed:\n" + read_file(dir_.path() / "cc.log");
       dir_.keep();
@@ -104,6 +113,13 @@ class HostFirmware {
   HostFirmware& operator=(const HostFirmware&) = delete;
 
   const std::string& failure() const { return failure_; }
+  /// A function or variable of the library, or nullptr (failure() says so).
+  template <typename T>
+  T symbol(const char* name) {
+    T p = nullptr;
+    load(p, name);
+    return p;
+  }
   const std::filesystem::path& dir() const { return dir_.path(); }
   void keep() { dir_.keep(); }
 
