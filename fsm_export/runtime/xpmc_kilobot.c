@@ -81,6 +81,7 @@ static uint8_t below(void *context, uint8_t bound) {
   const uint16_t limit = (uint16_t)(256u - 256u % bound);
   uint8_t r;
   (void)context;
+  if (bound == 1) return 0;
   do {
     r = rand_soft();
   } while (r >= limit);

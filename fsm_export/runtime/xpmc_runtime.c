@@ -59,19 +59,18 @@ void xpmc_agent_objects(const xpmc_config_t *config, uint8_t a, uint8_t *out) {
 /* A variant's operations: the offset in xpmc_ops at pair + 2. */
 #define OPS_OF(pair) (xpmc_ops + XPMC_READ_LE16((pair) + 2))
 
-/* Whether every cell the operations at q take from holds what they need
- * there (the aggregate check of section 4 on the environments' side). */
-static uint8_t takes_fit(const xpmc_config_t *c, const uint8_t *q) {
-  uint8_t t = XPMC_NEXT8(q);
+/* Whether every cell the operations at ops take from holds what they need
+ * there (the aggregate check of section 4 on the environments' side): the
+ * t pairs before t, just before ops. */
+static uint8_t takes_fit(const xpmc_config_t *c, const uint8_t *ops) {
+  uint8_t t = XPMC_READ8(ops - 1);
+  const uint8_t *q = ops - 1 - 2 * t;
   while (t-- != 0) {
     const uint8_t need = XPMC_NEXT8(q); /* minus one */
     if (c->counts[XPMC_NEXT8(q)] <= need) return 0;
   }
   return 1;
 }
-
-/* The operations proper, past the checks at q. */
-static const uint8_t *ops_proper(const uint8_t *q) { return q + 1 + 2 * XPMC_READ8(q); }
 
 static uint8_t fail(uint8_t a, uint8_t p, uint8_t r, uint8_t object, uint8_t env, uint8_t in_agent, uint8_t result) {
   xpmc_last_error.agent = a;
@@ -104,7 +103,7 @@ static void undo(xpmc_config_t *c, const uint8_t *q, const uint8_t *done) {
 static uint8_t execute(xpmc_config_t *c, uint8_t i) {
   const uint8_t a = chosen_agent[i];
   const uint8_t *pair = chosen_pair[i];
-  const uint8_t *const first = ops_proper(OPS_OF(pair));
+  const uint8_t *const first = OPS_OF(pair);
   const uint8_t *q = first;
   uint8_t n = XPMC_NEXT8(q);
   while (n-- != 0) {
@@ -236,7 +235,7 @@ uint8_t xpmc_step(xpmc_config_t *config, xpmc_below_fn below, void *context) {
       if (result != XPMC_FINISHED) {
         /* the configuration as it was: what earlier agents did is taken back */
         while (i-- != 0) {
-          const uint8_t *const ops = ops_proper(OPS_OF(chosen_pair[i]));
+          const uint8_t *const ops = OPS_OF(chosen_pair[i]);
           undo(config, ops, ops + 1 + 3 * XPMC_READ8(ops));
           config->content[chosen_agent[i]] = chosen_from[i];
         }

@@ -148,11 +148,12 @@ typedef uint8_t (*xpmc_below_fn)(void *context, uint8_t bound);
  * alternative is selected when selector cell j is empty (bit j of the
  * variant). The variant's pair gives the entry of the agent's content after
  * the program (XPMC_NO_CONTENT: the selected left sides are not all in this
- * content) and the offset of its operations in xpmc_ops:
- *   t, then t pairs (need - 1, cell): the program is applicable when each
- *      cell it takes from holds what it takes there;
+ * content) and the offset of its operations in xpmc_ops, which are
  *   n, then n triples (rule, take cell, give cell), one per swap that
- *      counts, in rule order (XPMC_E_CELL: nothing taken or given). */
+ *      counts, in rule order (XPMC_E_CELL: nothing taken or given);
+ * just before them, its check: t pairs (need - 1, cell), then t: the
+ * program is applicable when each cell it takes from holds what it takes
+ * there. */
 extern const xpmc_agent_t xpmc_agents[] XPMC_FLASH;
 extern const xpmc_colony_t xpmc_colonies[] XPMC_FLASH;
 extern const uint8_t xpmc_contents[] XPMC_FLASH;          /* every agent's contents, XPMC_MAX_CAPACITY bytes each */

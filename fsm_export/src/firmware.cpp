@@ -316,16 +316,27 @@ std::variant<Plan, std::string> plan_of(const CompiledModel& m, const FirmwareLa
   return plan;
 }
 
-// A variant's operations as xpmc_ops holds them: t, then per cell it takes
-// from (need - 1, cell) with need its count there, then n, then per
-// operation (rule, take, give), take and give a cell or XPMC_E_CELL.
-std::vector<std::uint32_t> op_bytes(const std::vector<Op>& ops) {
+// A variant's check: t, then per cell it takes from (need - 1, cell), with
+// need how many it takes there.
+std::vector<std::uint32_t> check_bytes(const std::vector<Op>& ops) {
   std::map<std::uint32_t, std::uint32_t> need;
   for (const Op& op : ops) {
     if (op.take != kECell) need[op.take] = std::max(need[op.take], op.need);
   }
   std::vector<std::uint32_t> out{static_cast<std::uint32_t>(need.size())};
   for (const auto& [cell, n] : need) out.insert(out.end(), {n - 1, cell});
+  return out;
+}
+
+// A variant's operations as xpmc_ops holds them: its check's pairs, t,
+// then (where the variant's offset points) n and per operation (rule,
+// take, give), take and give a cell or XPMC_E_CELL. Sets *entry to where
+// n is.
+std::vector<std::uint32_t> op_bytes(const std::vector<Op>& ops, std::uint32_t* entry = nullptr) {
+  const auto check = check_bytes(ops);
+  std::vector<std::uint32_t> out(check.begin() + 1, check.end());
+  out.push_back(check[0]);
+  if (entry) *entry = static_cast<std::uint32_t>(out.size());
   out.push_back(static_cast<std::uint32_t>(ops.size()));
   for (const Op& op : ops) out.insert(out.end(), {op.rule, op.take, op.give});
   return out;
@@ -346,9 +357,12 @@ struct OpLists {
           for (std::size_t v = 0; v < program.variants.size(); ++v) {
             if (cand.results[v] == kNoContent) continue;
             const auto& ops = program.variants[v].ops;
-            if (offset.emplace(ops, bytes).second) {
+            if (offset.count(ops) == 0) {
+              std::uint32_t entry = 0;
+              const auto size = static_cast<std::uint32_t>(op_bytes(ops, &entry).size());
+              offset.emplace(ops, bytes + entry);
               lists.push_back(ops);
-              bytes += static_cast<std::uint32_t>(op_bytes(ops).size());
+              bytes += size;
             }
           }
         }
@@ -367,8 +381,8 @@ std::vector<std::uint32_t> choice_bytes(const Candidate& cand, const ProgramPlan
                                         const std::vector<std::uint32_t>& block) {
   std::vector<std::uint32_t> out{cand.program, static_cast<std::uint32_t>(program.selector_cells.size())};
   if (program.selector_cells.empty()) {  // one variant, which fits: its check comes first, inline
-    const auto ops = op_bytes(program.variants[0].ops);
-    out.insert(out.end(), ops.begin(), ops.begin() + 1 + 2 * ops[0]);
+    const auto check = check_bytes(program.variants[0].ops);
+    out.insert(out.end(), check.begin(), check.end());
   }
   out.insert(out.end(), program.selector_cells.begin(), program.selector_cells.end());
   for (std::size_t v = 0; v < program.variants.size(); ++v) {
@@ -390,9 +404,9 @@ std::vector<std::uint32_t> gate_of(const std::vector<Candidate>& here, const std
   for (const auto& cand : here) {
     const ProgramPlan& program = programs[first_program + cand.program];
     if (!program.selector_cells.empty()) return {};
-    const auto ops = op_bytes(program.variants[0].ops);
-    if (ops[0] == 0) return {};
-    cells.insert(ops[2]);
+    const auto check = check_bytes(program.variants[0].ops);
+    if (check[0] == 0) return {};
+    cells.insert(check[2]);
   }
   if (here.size() < 2) return {};
   return {cells.begin(), cells.end()};

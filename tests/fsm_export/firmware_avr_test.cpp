@@ -57,7 +57,8 @@ std::string test_name(const ::testing::TestParamInfo<fs::path>& info) {
 }
 
 // The host runtime's random source, fed from a model::Random, recording
-// what it returned: the draws of the model's own choices.
+// what it returned: the draws of the model's own choices, but those below
+// 1, which the firmware's random source answers without a draw.
 struct Recorder {
   xpmc::model::Random* random;
   std::vector<std::uint8_t> draws;
@@ -65,7 +66,7 @@ struct Recorder {
 std::uint8_t below_recorded(void* context, std::uint8_t bound) {
   auto* r = static_cast<Recorder*>(context);
   const auto d = static_cast<std::uint8_t>(r->random->below(bound));
-  r->draws.push_back(d);
+  if (bound > 1) r->draws.push_back(d);
   return d;
 }
 

@@ -245,8 +245,13 @@ TEST_P(FirmwareGlue, SensesActsAndSendsInsideTheVerifiedModel) {
       next[loop.sent_word(k)] = (c.message()[o / 8] >> (o % 8)) & 1u;
     }
     loop.expand(state);
-    if (c.status() == 2) {  // a count past 255: the model's successors have a count of 256 there
-      bool past = false;
+    if (c.status() == 2) {
+      // a count past 255: a message's copy onto 255 in in_global_env (which the step may take
+      // again, so no successor shows it: counts_fit(254) is what the export checks), or a
+      // successor with a count of 256
+      bool past = std::any_of(received.begin(), received.end(), [&](xpmc::model::ObjectId o) {
+        return state[m.env_word(m.in_global_env(), o)] == 255;
+      });
       for (std::size_t k = 0; k < loop.successor_count(); ++k) {
         const auto s = loop.successor(k);
         past = past || std::any_of(s.begin(), s.begin() + loop.controller_words(),

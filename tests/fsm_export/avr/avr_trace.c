@@ -7,7 +7,7 @@
  * script.h: XPMC_SCRIPT_TICKS, and xpmc_script[] in flash, per tick:
  * a flags byte (1: start again from the initial configuration first), the
  * 7 message bytes (all 0: no message), the number of answers and that many
- * (agent, response) pairs, the number of random draws and the draws.
+ * (agent, response) pairs, the number of random draws and the draws (those with a bound above 1).
  *
  * Each tick prints one line:
  *   T <tick> <result> <cycles of the tick> <cycles of the step> <configuration bytes> <led> <motion> <stopped> <message>
@@ -49,6 +49,7 @@ static uint8_t next_byte(void) { return pgm_read_byte(&xpmc_script[at++]); }
 static uint8_t below(void *context, uint8_t bound) {
   uint8_t d;
   (void)context;
+  if (bound == 1) return 0; /* no draw to make: the script leaves it out */
   if (draws_left == 0) {
     draw_wrong = 1;
     return 0;
