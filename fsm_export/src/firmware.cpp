@@ -670,6 +670,13 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
   for (ObjectId o = 0; o < m.objects().size(); ++o) {
     h += fmt::format("#define XPMC_OBJ_{} {}u\n", m.objects()[o], o);
   }
+  h += "\n/* agent ids (xpmc_agents); in a swarm, with their colony's name */\n";
+  for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
+    const auto& agent = m.agents()[a];
+    h += m.colonies().size() == 1
+             ? fmt::format("#define XPMC_AGENT_{} {}u\n", agent.name, a)
+             : fmt::format("#define XPMC_AGENT_{}_{} {}u\n", m.colonies()[agent.colony].name, agent.name, a);
+  }
   // The robot's answers, by meaning, for the glue (0xff: the colony does not know the object).
   if (loop) {
     auto id_of = [&m](const std::string& name) -> std::uint32_t {

@@ -72,6 +72,8 @@ TEST(ExportFirmware, WritesTheStampedFilesWhenEveryPropertyHolds) {
   EXPECT_TRUE(contains(h, " *   firmware_counts_fit: holds"));
   EXPECT_TRUE(contains(h, " *   red_only_stays_red: holds"));
   EXPECT_TRUE(contains(h, "#define XPMC_VERIFIED            1u"));
+  EXPECT_TRUE(contains(h, "#define XPMC_OBJ_END 14u")) << h;
+  EXPECT_TRUE(contains(h, "#define XPMC_AGENT_led_rgb 2u")) << h;
   const std::string c = read(dir / "xpmc_model.c");
   EXPECT_TRUE(contains(c, "const xpmc_stamp_t xpmc_stamp XPMC_FLASH"));
   EXPECT_TRUE(contains(c, "1, 20, 20, 0, 0"));  // verified, properties, holds, violated, inconclusive
