@@ -231,6 +231,58 @@ TEST_P(FirmwareAgreement, RobotTicksAgreeWithTheLoop) {
 
 INSTANTIATE_TEST_SUITE_P(Models, FirmwareAgreement, ::testing::ValuesIn(models()), test_name);
 
+// What the tables cannot hold is refused with a message that names it.
+std::optional<std::string> unsupported(const std::string& text) {
+  std::string error;
+  auto f = compile_text("limits.lulu", text, error);
+  if (!f) return "does not compile: " + error;
+  return fw::firmware_unsupported(*f->compiled);
+}
+
+TEST(FirmwareLimits, AnAgentWithTooManyContentsIsRefused) {
+  // 255 programs chain 256 different pairs of objects: {e, e} -> {e, o0} -> ...
+  std::vector<std::string> symbols{"e"};
+  for (int i = 0; i < 22; ++i) symbols.push_back(fmt::format("o{}", i));
+  std::vector<std::pair<std::string, std::string>> pairs;
+  for (std::size_t i = 0; i < symbols.size(); ++i) {
+    for (std::size_t j = i; j < symbols.size(); ++j) pairs.emplace_back(symbols[i], symbols[j]);
+  }
+  ASSERT_GE(pairs.size(), 256u);
+  std::string objects, programs;
+  for (std::size_t i = 1; i < symbols.size(); ++i) objects += (i > 1 ? ", " : "") + symbols[i];
+  for (std::size_t k = 0; k < 255; ++k) {
+    programs += fmt::format("{}< {}->{}, {}->{} >", k ? ",\n        " : "", pairs[k].first, pairs[k + 1].first,
+                            pairs[k].second, pairs[k + 1].second);
+  }
+  const auto why = unsupported(fmt::format("pi = {{\n    A = {{{}}};\n    e = e;\n    f = f;\n    n = 2;\n    env = {{}};\n"
+                                           "    B = {{g}};\n    g = ({{e, e}};\n        {});\n}}\n",
+                                           objects, programs));
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("agent 'g' can hold more than 254 different multisets"), std::string::npos) << *why;
+}
+
+TEST(FirmwareLimits, AProgramWithTooManySelectorsIsRefused) {
+  // seven checking rules whose first rule swaps with a counted object
+  std::string rules;
+  for (int i = 0; i < 7; ++i) rules += fmt::format("{}e<->x{} / e->e", i ? ", " : "", i);
+  std::string objects = "x0";
+  for (int i = 1; i < 7; ++i) objects += fmt::format(", x{}", i);
+  const auto why = unsupported(fmt::format("pi = {{\n    A = {{{0}}};\n    e = e;\n    f = f;\n    n = 7;\n"
+                                           "    env = {{{0}}};\n    B = {{g}};\n"
+                                           "    g = ({{e, e, e, e, e, e, e}};\n        < {1} >);\n}}\n",
+                                           objects, rules));
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("agent 'g' has a program with 7 checking rules"), std::string::npos) << *why;
+  // six are fine
+  std::string six;
+  for (int i = 0; i < 6; ++i) six += fmt::format("{}e<->x{} / e->e", i ? ", " : "", i);
+  EXPECT_FALSE(unsupported(fmt::format("pi = {{\n    A = {{{0}}};\n    e = e;\n    f = f;\n    n = 6;\n"
+                                       "    env = {{{0}}};\n    B = {{g}};\n"
+                                       "    g = ({{e, e, e, e, e, e}};\n        < {1} >);\n}}\n",
+                                       objects, six))
+                   .has_value());
+}
+
 // Which models the agreement covers: every example and corpus model steps;
 // the Kilobot ones tick.
 TEST(FirmwareCoverage, EveryExampleAndCorpusModelIsExportable) {
