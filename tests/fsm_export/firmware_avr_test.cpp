@@ -39,23 +39,6 @@ using xpmc::model::StepStatus;
 
 constexpr int kTicks = 300;
 
-std::vector<fs::path> robot_models() {
-  std::vector<fs::path> out;
-  for (const auto& p : corpus_files()) {
-    if (p.filename().string().rfind("lulu_kilobot_c__", 0) == 0) out.push_back(p);
-  }
-  for (const char* name : {"segregation.lulu", "light_follower.lulu"}) out.push_back(source_dir() / "examples" / name);
-  return out;
-}
-
-std::string test_name(const ::testing::TestParamInfo<fs::path>& info) {
-  std::string name = info.param.stem().string();
-  for (char& c : name) {
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  }
-  return name;
-}
-
 // The host runtime's random source, fed from a model::Random, recording
 // what it returned: the draws of the model's own choices, but those below
 // 1, which the firmware's random source answers without a draw.
@@ -260,6 +243,6 @@ TEST_P(FirmwareOnAvr, TicksInSimavrAsTheModelDoes) {
                            step_cycles.back(), tick_cycles.back(), step_cycles.size());
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, FirmwareOnAvr, ::testing::ValuesIn(robot_models()), test_name);
+INSTANTIATE_TEST_SUITE_P(Robots, FirmwareOnAvr, ::testing::ValuesIn(kilobot_models()), stem_test_name);
 
 }  // namespace

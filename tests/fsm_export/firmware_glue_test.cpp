@@ -46,29 +46,6 @@ constexpr std::uint32_t kForgetTicks = 64;  // the glue's XPMC_FORGET_TICKS
 constexpr int kCloseMm = 60;                // XPMC_DISTANCE_THRESHOLD
 constexpr int kLightThreshold = 512;        // XPMC_LIGHT_THRESHOLD
 
-std::vector<fs::path> glue_models() {
-  std::vector<fs::path> out;
-  for (const auto& p : corpus_files()) {
-    if (p.filename().string().rfind("lulu_kilobot_c__", 0) == 0) out.push_back(p);
-  }
-  for (const char* name : {"segregation.lulu", "light_follower.lulu"}) out.push_back(source_dir() / "examples" / name);
-  return out;
-}
-
-std::string test_name(const ::testing::TestParamInfo<fs::path>& info) {
-  std::string name = info.param.stem().string();
-  for (char& c : name) {
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  }
-  return name;
-}
-
-std::uint64_t seed_of_name(const std::string& name) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (char ch : name) h = (h ^ static_cast<unsigned char>(ch)) * 1099511628211ull;
-  return h;
-}
-
 struct Neighbour {
   int distance;
   std::uint8_t counter;
@@ -126,7 +103,7 @@ TEST_P(FirmwareGlue, SensesActsAndSendsInsideTheVerifiedModel) {
   const std::uint8_t colours[5] = {0x00, 0x02, 0x08, 0x20, 0x2a};  // RGB(r, g, b) with 2-bit channels, at 2
 
   // the robot is id 0 (uid 0); neighbours: uid 1 (robot 1) and uid 9 (no robot id of this expansion)
-  std::mt19937_64 rng(seed_of_name(GetParam().filename().string()));
+  std::mt19937_64 rng(seed_of(GetParam()));
   set_uid(0);
   set_ticks(0);
   ASSERT_EQ(glue_main(), 0);
@@ -298,6 +275,6 @@ TEST_P(FirmwareGlue, SensesActsAndSendsInsideTheVerifiedModel) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Robots, FirmwareGlue, ::testing::ValuesIn(glue_models()), test_name);
+INSTANTIATE_TEST_SUITE_P(Robots, FirmwareGlue, ::testing::ValuesIn(kilobot_models()), stem_test_name);
 
 }  // namespace

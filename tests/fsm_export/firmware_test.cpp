@@ -58,11 +58,6 @@ std::string test_name(const ::testing::TestParamInfo<fs::path>& info) {
   return name;
 }
 
-std::uint64_t seed_of(const fs::path& p) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (char c : p.filename().string()) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  return h;
-}
 
 std::optional<fs::path> compiler() {
   if (auto cc = find_on_path("cc")) return cc;

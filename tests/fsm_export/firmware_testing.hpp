@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "corpus.hpp"
 #include "fsm_export_testing.hpp"
 #include "xpmc/fsm_export/firmware.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
@@ -170,6 +172,33 @@ class HostFirmware {
   void* handle_ = nullptr;
   std::string failure_;
 };
+
+/// The models a robot runs, which the AVR and glue tests take: the Kilobot
+/// corpus and the examples written for the Kilobot.
+inline std::vector<std::filesystem::path> kilobot_models() {
+  std::vector<std::filesystem::path> out;
+  for (const auto& p : corpus_files()) {
+    if (p.filename().string().rfind("lulu_kilobot_c__", 0) == 0) out.push_back(p);
+  }
+  for (const char* name : {"segregation.lulu", "light_follower.lulu"}) out.push_back(source_dir() / "examples" / name);
+  return out;
+}
+
+/// A parameterised test's name from its model's file name.
+inline std::string stem_test_name(const ::testing::TestParamInfo<std::filesystem::path>& info) {
+  std::string name = info.param.stem().string();
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  }
+  return name;
+}
+
+/// A seed from a model's file name (FNV-1a), the same wherever it runs.
+inline std::uint64_t seed_of(const std::filesystem::path& p) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (char c : p.filename().string()) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return h;
+}
 
 /// The C runtime's random source, fed from a model::Random so that both
 /// sides draw the same numbers in the same order.
