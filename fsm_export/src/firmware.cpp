@@ -207,6 +207,8 @@ std::variant<ProgramPlan, std::string> program_plan(const CompiledModel& m, cons
       if (!s.is_swap()) continue;
       const std::uint32_t take = take_of(s);
       const std::uint32_t give = s.lhs == m.elementary_of(s.env) ? kECell : l.cell(s.env, s.lhs);
+      // layout_of gives every swap's left side a cell in its environment
+      if (give == FirmwareLayout::kNoCell) throw std::logic_error("firmware: a swap gives to a cell the layout lacks");
       if (take == FirmwareLayout::kNoCell) var.possible = false;
       if (take == kECell && give == kECell) continue;
       var.ops.push_back({r, take == kECell ? 1 : ++taken[take], take, give});
