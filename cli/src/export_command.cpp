@@ -1,4 +1,5 @@
 #include "export_command.hpp"
+#include "run_limits.hpp"
 
 #include <fstream>
 #include <ostream>
@@ -43,8 +44,10 @@ CLI::App* add_export_command(CLI::App& app, ExportOptions& options) {
   firmware->add_option("--profile", f.profile, "Control-alphabet profile file (TOML, docs/kilobot.md)");
   firmware->add_flag("--unverified", f.unverified,
                      "Export even when a property is violated or inconclusive (or none is given); the files say so");
-  firmware->add_option("--max-states", f.max_states, "Stop each exploration after this many states (0: no limit)");
-  firmware->add_option("--time-limit", f.time_limit, "Stop each exploration after this many seconds (0: none)");
+  firmware->add_option("--max-states", f.max_states, "Stop each exploration after this many states (0: no limit)")
+      ->check(whole_number<std::uint64_t>());
+  firmware->add_option("--time-limit", f.time_limit, "Stop each exploration after this many seconds (0: none)")
+      ->check(seconds());
   firmware->add_flag("--strict", f.strict, "Treat every Lulu leniency as an error");
   firmware->add_flag("--progress", f.progress, "Show the verification's progress on stderr");
   firmware->add_flag("--json", f.json, "Print what was verified and written as JSON (format xpmc-firmware)");

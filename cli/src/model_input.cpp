@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "run_limits.hpp"
 #include "xpmc/model/summary.hpp"
 #include "xpmc/model/validate.hpp"
 
@@ -11,9 +12,10 @@ namespace xpmc::cli {
 
 void add_expansion_options(CLI::App* cmd, ExpansionOptions& options) {
   cmd->add_option("--robots", options.robots, "Number of robots: wildcards range over ids 0..N-1")
+      ->check(whole_number<std::uint32_t>())
       ->check(CLI::Range(1u, 1u << 20))
       ->each([&options](const std::string&) { options.robots_given = true; });
-  cmd->add_option("--id", options.id, "The robot's own id (what %id stands for)");
+  cmd->add_option("--id", options.id, "The robot's own id (what %id stands for)")->check(whole_number<std::uint32_t>());
   cmd->add_option("--wildcards", options.wildcards,
                   "What '*' ranges over: every-id (the Python simulator) or every-other-id (the C tool chain)")
       ->check(CLI::IsMember({"every-id", "every-other-id"}));

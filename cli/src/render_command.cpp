@@ -11,6 +11,7 @@
 #include "controller_input.hpp"
 #include "exit_codes.hpp"
 #include "robot_trace.hpp"
+#include "run_limits.hpp"
 #include "xpmc/explorer/colony_system.hpp"
 #include "xpmc/explorer/robot_system.hpp"
 #include "xpmc/explorer/swarm_system.hpp"
@@ -47,10 +48,12 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& options) {
                   "states view: past this many states draw the strongly connected components (or the search's "
                   "depths) instead; quotient view: the blocks nearest the initial one; diff view: the "
                   "distinguishing path and its neighbours")
+      ->check(whole_number<std::size_t>())
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
   cmd->add_option("--max-edges", options.max_edges,
                   "states view: past this many transitions draw the strongly connected components (or the "
                   "search's depths) instead; quotient and diff views: past this many edges, as --max-nodes")
+      ->check(whole_number<std::size_t>())
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
   cmd->add_option("--against", options.against,
                   "diff view: the controller to compare FILE with (.lulu, .toml or fsm:NAME, as xpmc diff's B)");
@@ -62,6 +65,7 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& options) {
   cmd->add_option("--max-states", options.max_states,
                   "states view: explore at most this many states; quotient and diff views: robot states per "
                   "controller")
+      ->check(whole_number<std::uint64_t>())
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 32));
   cmd->add_option("--mode", options.mode, "Semantics: lulu or formal")->check(CLI::IsMember({"lulu", "formal"}));
   cmd->add_flag("--robot", options.robot, "states view: the colony in its Kilobot control loop");

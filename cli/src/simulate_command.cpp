@@ -9,6 +9,7 @@
 
 #include "exit_codes.hpp"
 #include "robot_trace.hpp"
+#include "run_limits.hpp"
 #include "trace_format.hpp"
 #include "xpmc/model/printer.hpp"
 #include "xpmc/model/step.hpp"
@@ -121,8 +122,9 @@ int replay(const SimulateOptions& options, std::ostream& out, std::ostream& err)
 CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& options) {
   CLI::App* cmd = app.add_subcommand("simulate", "Run a Lulu model step by step, or replay a trace");
   cmd->add_option("FILE", options.file, "Lulu file (.lulu)")->required();
-  cmd->add_option("--seed", options.seed, "Seed of the random choices (runs are deterministic for a seed)");
-  cmd->add_option("--steps", options.steps, "Stop after this many steps");
+  cmd->add_option("--seed", options.seed, "Seed of the random choices (runs are deterministic for a seed)")
+      ->check(whole_number<std::uint64_t>());
+  cmd->add_option("--steps", options.steps, "Stop after this many steps")->check(whole_number<std::uint64_t>());
   cmd->add_option("--mode", options.mode, "Semantics: lulu (as the Lulu simulators and firmware) or formal")
       ->check(CLI::IsMember({"lulu", "formal"}));
   cmd->add_flag("--strict", options.strict, "Treat every Lulu leniency as an error");

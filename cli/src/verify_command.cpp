@@ -5,7 +5,6 @@
 
 #include <atomic>
 #include <cctype>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
@@ -16,6 +15,7 @@
 #include "controller_input.hpp"
 #include "exit_codes.hpp"
 #include "robot_trace.hpp"
+#include "run_limits.hpp"
 #include "trace_format.hpp"
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/colony_system.hpp"
@@ -32,31 +32,6 @@ namespace {
 namespace ex = xpmc::explorer;
 using model::CompiledModel;
 using model::Configuration;
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_interrupt(int) { g_interrupted.store(true); }
-
-std::string human_bytes(double bytes) {
-  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
-  int u = 0;
-  while (bytes >= 1024 && u < 4) {
-    bytes /= 1024;
-    ++u;
-  }
-  return u == 0 ? fmt::format("{:.0f} B", bytes) : fmt::format("{:.1f} {}", bytes, units[u]);
-}
-
-std::string human_rate(double per_second) {
-  if (per_second >= 1e6) return fmt::format("{:.2f} M", per_second / 1e6);
-  if (per_second >= 1e3) return fmt::format("{:.1f} k", per_second / 1e3);
-  return fmt::format("{:.0f} ", per_second);
-}
-
-std::size_t peak_rss_bytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<std::size_t>(usage.ru_maxrss) * 1024;  // Linux reports KiB
-}
 
 // One property source: a file, a --property text, or the defaults.
 struct PropertySource {
@@ -227,36 +202,6 @@ nlohmann::json smt_result_json(const smt::Result& r) {
 
 }  // namespace
 
-std::optional<std::size_t> parse_memory_size(const std::string& text) {
-  std::size_t i = 0;
-  unsigned long long value = 0;
-  if (text.empty() || !std::isdigit(static_cast<unsigned char>(text[0]))) return std::nullopt;
-  while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) {
-    const unsigned digit = static_cast<unsigned>(text[i] - '0');
-    if (value > (~0ull - digit) / 10) return std::nullopt;
-    value = value * 10 + digit;
-    ++i;
-  }
-  std::string unit = text.substr(i);
-  for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  unsigned shift = 0;
-  if (unit.empty() || unit == "B") {
-    shift = 0;
-  } else if (unit == "K" || unit == "KB" || unit == "KIB") {
-    shift = 10;
-  } else if (unit == "M" || unit == "MB" || unit == "MIB") {
-    shift = 20;
-  } else if (unit == "G" || unit == "GB" || unit == "GIB") {
-    shift = 30;
-  } else if (unit == "T" || unit == "TB" || unit == "TIB") {
-    shift = 40;
-  } else {
-    return std::nullopt;
-  }
-  if (shift && value > (~0ull >> shift)) return std::nullopt;
-  return static_cast<std::size_t>(value << shift);
-}
-
 CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
   CLI::App* cmd = app.add_subcommand("verify", "Explore every reachable configuration and check properties");
   cmd->add_option("FILE", options.file,
@@ -268,14 +213,17 @@ CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
       ->check(CLI::IsMember({"lulu", "formal"}));
   cmd->add_option("--search", options.search, "Search order: bfs (shortest counterexamples) or dfs")
       ->check(CLI::IsMember({"bfs", "dfs"}));
-  cmd->add_option("--max-states", options.max_states, "Stop after storing this many states (inconclusive)");
-  cmd->add_option("--max-depth", options.max_depth, "Do not expand states this many steps deep (inconclusive)");
+  cmd->add_option("--max-states", options.max_states, "Stop after storing this many states (inconclusive)")
+      ->check(whole_number<std::uint64_t>());
+  cmd->add_option("--max-depth", options.max_depth, "Do not expand states this many steps deep (inconclusive)")
+      ->check(whole_number<std::uint32_t>());
   cmd->add_option("--max-memory", options.max_memory,
                   "Stop when the search's own structures pass this size, e.g. 512M, 2G (inconclusive)");
   cmd->add_option("--time-limit", options.time_limit, "Stop after this many seconds (inconclusive)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(seconds());
   cmd->add_option("--count-bound", options.count_bound,
                   "Largest environment count explored; a state past it is a 'bound exceeded' finding")
+      ->check(whole_number<std::uint32_t>())
       ->check(CLI::Range(1u, 0x7fffffffu));
   cmd->add_flag("--json", options.json, "Print the whole report as JSON, traces included");
   cmd->add_option("--trace-dir", options.trace_dir,
@@ -293,14 +241,15 @@ CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
                   "explicit (enumerate every state), smt (Z3: bounded model checking, k-induction) or both "
                   "(and fail loudly when their verdicts disagree)")
       ->check(CLI::IsMember({"explicit", "smt", "both"}));
-  cmd->add_option("--depth", options.depth, "SMT: check paths of up to this many steps")->check(CLI::Range(0u, 100000u));
+  cmd->add_option("--depth", options.depth, "SMT: check paths of up to this many steps")
+      ->check(whole_number(100000u));
   cmd->add_flag("--induction", options.induction,
                 "SMT: try k-induction on invariants BMC leaves open, which proves them for every depth");
   cmd->add_option("--theory", options.theory, "SMT: counts as int (unbounded) or bv (8 bits, wrapping as uint8_t)")
       ->check(CLI::IsMember({"int", "bv"}));
   cmd->add_option("--query-time-limit", options.query_time_limit,
                   "SMT: seconds of solver time per property; past it the property is inconclusive")
-      ->check(CLI::NonNegativeNumber);
+      ->check(seconds());
   add_expansion_options(cmd, options.expansion);
   return cmd;
 }
@@ -597,8 +546,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     so.depth = options.depth;
     so.induction = options.induction;
     so.query_time_limit = options.query_time_limit;
-    g_interrupted.store(false);
-    so.interrupt = &g_interrupted;
+    so.interrupt = &interrupted();
     const bool smt_progress = !options.no_progress && (options.progress_given || isatty(STDERR_FILENO));
     if (smt_progress) {
       so.progress = [&err](const smt::Progress& p) {
@@ -614,7 +562,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
         if (on) err << "\n";
       }
     } end_line{smt_progress, err};
-    auto previous = std::signal(SIGINT, on_interrupt);
+    InterruptScope interrupt_scope;
     try {
       // a loop of its own for a robot or a swarm: the SMT engine replays its traces through it
       std::optional<kilobot::RobotLoop> loop;
@@ -634,10 +582,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
                       : swarm ? smt::check_swarm(*swarm, *mode, src.properties, so, d)
                               : smt::check(*runnable->compiled, *mode, src.properties, so, d);
         err << model::render(d, *src.file);
-        if (!report) {
-          std::signal(SIGINT, previous);
-          return kExitBadInput;
-        }
+        if (!report) return kExitBadInput;
         for (auto& r : report->results) smt_results.emplace_back(&src, std::move(r));
         if (smt_findings.empty()) smt_findings = std::move(report->findings);
         smt_totals.depth = std::max(smt_totals.depth, report->depth);
@@ -645,11 +590,9 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
         smt_totals.seconds += report->seconds;
       }
     } catch (const smt::InternalError& e) {
-      std::signal(SIGINT, previous);
       err << fmt::format("xpmc: internal error: {} (please report)\n", e.what());
       return kExitInternal;
     }
-    std::signal(SIGINT, previous);
     return kExitHolds;
   };
   auto smt_summary_json = [&]() {
@@ -808,11 +751,11 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
           << std::flush;
     };
   }
-  g_interrupted.store(false);
-  eo.interrupt = &g_interrupted;
-  auto previous = std::signal(SIGINT, on_interrupt);
-  ex::ExploreResult result = ex::explore(system, eo);
-  std::signal(SIGINT, previous);
+  eo.interrupt = &interrupted();
+  ex::ExploreResult result = [&] {
+    InterruptScope interrupt_scope;
+    return ex::explore(system, eo);
+  }();
   if (show_progress) err << "\n";
 
   const ex::ExploredGraph& graph = *result.graph;

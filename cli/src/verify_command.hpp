@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "model_input.hpp"
+#include "run_limits.hpp"
 
 namespace xpmc::cli {
 
@@ -49,7 +50,5 @@ CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options);
 /// trace the SMT engine found does not replay).
 int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& err);
 
-/// Parses a memory size such as `512M`, `2G`, `1048576`, `64KiB`.
-std::optional<std::size_t> parse_memory_size(const std::string& text);
 
 }  // namespace xpmc::cli

@@ -11,6 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "corpus.hpp"
+#include "diff_command.hpp"
+#include "export_command.hpp"
+#include "render_command.hpp"
 #include "exit_codes.hpp"
 #include "simulate_command.hpp"
 #include "verify_command.hpp"
@@ -248,6 +251,71 @@ TEST(Verify, MemorySizes) {
   EXPECT_FALSE(xpmc::cli::parse_memory_size("12X"));
   EXPECT_FALSE(xpmc::cli::parse_memory_size("-5M"));
   EXPECT_FALSE(xpmc::cli::parse_memory_size("99999999999999999999G"));
+}
+
+// Issue 20, item 15: numbers on the command line that are not what the
+// option holds are refused at parsing, with a message, instead of wrapping
+// (-1), saturating (2^64) or meaning "no limit" (nan).
+TEST(Hardening, Item15_BadNumbersOnTheCommandLineAreRefused) {
+  const std::string model = XPMC_SOURCE_DIR "/examples/light_follower.lulu";
+  auto parse = [&](std::vector<std::string> args) -> std::string {
+    CLI::App app{"xpmc"};
+    app.require_subcommand(1);
+    xpmc::cli::VerifyOptions verify;
+    xpmc::cli::add_verify_command(app, verify);
+    xpmc::cli::SimulateOptions simulate;
+    xpmc::cli::add_simulate_command(app, simulate);
+    xpmc::cli::DiffOptions diff;
+    xpmc::cli::add_diff_command(app, diff);
+    xpmc::cli::RenderOptions render;
+    xpmc::cli::add_render_command(app, render);
+    xpmc::cli::ExportOptions exports;
+    xpmc::cli::add_export_command(app, exports);
+    std::vector<std::string> reversed(args.rbegin(), args.rend());
+    try {
+      app.parse(reversed);
+    } catch (const CLI::ParseError& e) {
+      return e.what();
+    }
+    return {};
+  };
+  struct Case {
+    std::vector<std::string> args;
+    std::string why;
+  };
+  const std::vector<Case> refused = {
+      {{"verify", model, "--max-states", "-1"}, "'-1' is not a whole number"},
+      {{"verify", model, "--max-depth", "4294967296"}, "4294967296 is more than the largest allowed, 4294967295"},
+      {{"verify", model, "--time-limit", "nan"}, "'nan' is not a number of seconds"},
+      {{"verify", model, "--time-limit", "inf"}, "'inf' is not a number of seconds"},
+      {{"verify", model, "--time-limit", "-2"}, "'-2' is not a number of seconds"},
+      {{"verify", model, "--time-limit", "1e999"}, "'1e999' is not a number of seconds"},
+      {{"verify", model, "--count-bound", "-1"}, "'-1' is not a whole number"},
+      {{"verify", model, "--depth", "1e3"}, "'1e3' is not a whole number"},
+      {{"verify", model, "--query-time-limit", "nan"}, "'nan' is not a number of seconds"},
+      {{"verify", model, "--robots", "-1"}, "'-1' is not a whole number"},
+      {{"verify", model, "--id", "4294967296"}, "more than the largest allowed"},
+      {{"simulate", model, "--steps", "-1"}, "'-1' is not a whole number"},
+      {{"simulate", model, "--steps", "18446744073709551616"},
+       "18446744073709551616 is more than the largest allowed, 18446744073709551615"},
+      {{"simulate", model, "--steps", " 5"}, "' 5' is not a whole number"},
+      {{"simulate", model, "--seed", "0x10"}, "'0x10' is not a whole number"},
+      {{"diff", model, "fsm:segregation", "--max-states", "-1"}, "'-1' is not a whole number"},
+      {{"diff", model, "fsm:segregation", "--time-limit", "nan"}, "'nan' is not a number of seconds"},
+      {{"render", model, "-o", "x.svg", "--max-nodes", "-5"}, "'-5' is not a whole number"},
+      {{"export", "firmware", model, "-o", "out", "--time-limit", "nan"}, "'nan' is not a number of seconds"},
+      {{"export", "firmware", model, "-o", "out", "--max-states", "-1"}, "'-1' is not a whole number"},
+  };
+  for (const auto& c : refused) {
+    const std::string why = parse(c.args);
+    EXPECT_TRUE(contains(why, c.why)) << c.args[0] << " " << c.args[2] << " " << c.args.back() << ": " << why;
+  }
+  for (const auto& ok : std::vector<std::vector<std::string>>{
+           {"simulate", model, "--steps", "18446744073709551615"},
+           {"verify", model, "--time-limit", "2.5", "--max-states", "0"},
+           {"diff", model, "fsm:segregation", "--time-limit", "0"}}) {
+    EXPECT_EQ(parse(ok), "") << ok[2];
+  }
 }
 
 }  // namespace
