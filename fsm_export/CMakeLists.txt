@@ -9,6 +9,7 @@ xpmc_module(fsm_export
     src/compare.cpp
     src/controller_lts.cpp
     src/controller_diff.cpp
+    src/budget.cpp
     src/firmware.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/firmware_runtime_files.cpp
   PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction Boost::headers)

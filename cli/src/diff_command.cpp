@@ -1,5 +1,8 @@
 #include "diff_command.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <ostream>
@@ -11,6 +14,7 @@
 #include "controller_input.hpp"
 #include "exit_codes.hpp"
 #include "robot_trace.hpp"
+#include "run_limits.hpp"
 #include "xpmc/fsm_export/controller_diff.hpp"
 
 namespace xpmc::cli {
@@ -35,7 +39,15 @@ CLI::App* add_diff_command(CLI::App& app, DiffOptions& options) {
   cmd->add_option("--assume", options.assume,
                   "Compare again under an environment assumption: a scenario file, or 'slow' (messages arrive "
                   "only while the controller is quiet); may repeat");
-  cmd->add_option("--max-states", options.max_states, "Robot states per side before giving up (inconclusive)");
+  cmd->add_option("--max-states", options.max_states, "Robot states per side before giving up (inconclusive)")
+      ->check(whole_number<std::uint64_t>());
+  cmd->add_option("--time-limit", options.time_limit,
+                  "Stop after this many seconds, loading included (what is left open is inconclusive or unknown)")
+      ->check(seconds());
+  cmd->add_option("--max-memory", options.max_memory,
+                  "Stop when the comparison's own structures pass this size, e.g. 512M, 2G (inconclusive)");
+  cmd->add_flag("--no-progress", options.no_progress, "No progress line on stderr");
+  cmd->add_flag("--progress", options.progress_given, "A progress line on stderr even when it is no terminal");
   cmd->add_flag("--no-latency", options.no_latency, "Leave out the latency table");
   cmd->add_flag("--json", options.json, "Print the whole report as JSON");
   cmd->add_flag("--strict", options.strict, "Treat every Lulu leniency as an error");
@@ -48,6 +60,7 @@ CLI::App* add_diff_command(CLI::App& app, DiffOptions& options) {
 namespace {
 
 std::string range_text(const fe::Settling& s) {
+  if (s.unknown) return "unknown";
   if (!s.min) return "never settles";
   if (s.may_never_settle) return fmt::format("{}..never", *s.min);
   if (*s.min == *s.max) return fmt::format("{}", *s.min);
@@ -61,6 +74,7 @@ nlohmann::json settling_json(const fe::Settling& s) {
   j["min"] = s.min ? nlohmann::json(*s.min) : nlohmann::json(nullptr);
   j["max"] = s.max ? nlohmann::json(*s.max) : nlohmann::json(nullptr);
   j["may_never_settle"] = s.may_never_settle;
+  j["unknown"] = s.unknown ? nlohmann::json(*s.unknown) : nlohmann::json(nullptr);
   j["settled_in"] = s.settled_in;
   return j;
 }
@@ -144,7 +158,7 @@ void print_part(const fe::DiffPart& p, const ControllerInput& a, const Controlle
     out << fmt::format("  {} {} ({}): {} robot states, {} ticks; LTS {} states, {} transitions;{}{}\n", side, c.spec,
                        c.kind(), s.robot_states, s.ticks, s.lts_states, s.lts_transitions,
                        mins.empty() ? "" : " minimised (states/transitions):", mins);
-    if (!s.complete) out << "    (incomplete: the state limit was reached)\n";
+    if (!s.complete) out << "    (incomplete: a limit was reached)\n";
   };
   sizes("A", a, p.a);
   sizes("B", b, p.b);
@@ -179,6 +193,15 @@ void print_part(const fe::DiffPart& p, const ControllerInput& a, const Controlle
     for (const auto& row : p.latencies) {
       out << fmt::format("    {:<{}}  {:>12}  {:>12}\n", row.stimulus, w, range_text(row.a), range_text(row.b));
     }
+    std::vector<std::string> why;
+    for (const auto& row : p.latencies) {
+      for (const auto* side : {&row.a, &row.b}) {
+        if (side->unknown && std::find(why.begin(), why.end(), *side->unknown) == why.end()) {
+          why.push_back(*side->unknown);
+        }
+      }
+    }
+    for (const auto& w : why) out << fmt::format("    unknown: {}\n", w);
     out << "    settled in (A | B):\n";
     for (const auto& row : p.latencies) {
       out << fmt::format("    {:<{}}  {} | {}\n", row.stimulus, w,
@@ -198,6 +221,37 @@ std::optional<DiffRun> compute_diff(const DiffOptions& options, std::ostream& er
   }
   fe::DiffOptions diff;
   diff.max_states = static_cast<std::size_t>(options.max_states);
+  fe::BudgetLimits limits;
+  limits.time_limit = options.time_limit;
+  if (!options.max_memory.empty()) {
+    auto size = parse_memory_size(options.max_memory);
+    if (!size || *size == 0) {
+      err << fmt::format("xpmc: error: --max-memory '{}' is not a size such as 512M or 2G\n", options.max_memory);
+      return std::nullopt;
+    }
+    limits.max_memory = *size;
+  }
+  limits.interrupt = &interrupted();
+  const bool show_progress = !options.no_progress && (options.progress_given || isatty(STDERR_FILENO));
+  bool progress_shown = false;
+  if (show_progress) {
+    limits.progress = [&err, &progress_shown](const fe::DiffProgress& p) {
+      progress_shown = true;
+      err << fmt::format("\r  diff: {}: {} states, {:.1f} s, {}   ", p.phase, p.states, p.seconds,
+                         human_bytes(static_cast<double>(p.memory_bytes)))
+          << std::flush;
+    };
+  }
+  struct EndLine {  // the progress line ends before anything else is written
+    const bool& on;
+    std::ostream& err;
+    ~EndLine() {
+      if (on) err << "\n";
+    }
+  } end_line{progress_shown, err};
+  InterruptScope interrupt_scope;
+  fe::Budget budget(std::move(limits));
+  diff.budget = &budget;
   diff.latencies = !options.no_latency;
   auto observe = parse_observe(options.observe);
   if (!observe) {

@@ -32,6 +32,10 @@ struct DiffOptions {
   std::string scenario;                 // a scenario file (one robot); empty: free inputs
   std::vector<std::string> assume;      // scenario files, or "slow"
   std::uint64_t max_states = 1u << 22;  // robot states per side
+  double time_limit = 0;                // seconds for the whole comparison; 0: none
+  std::string max_memory;               // e.g. 512M; empty: none
+  bool no_progress = false;
+  bool progress_given = false;          // --progress: even when stderr is no terminal
   bool no_latency = false;
   bool json = false;
   bool strict = false;

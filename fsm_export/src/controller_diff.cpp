@@ -35,13 +35,23 @@ std::vector<model::ObjectId> heard_of(const kilobot::RobotLoop& loop, const std:
   return out;
 }
 
+// A stimulus whose graph passes the state limit: that row has no figure,
+// the others are still tried.
+class StimulusStateLimit : public LimitExceeded {
+ public:
+  using LimitExceeded::LimitExceeded;
+};
+
 // The states of one side under a stimulus: `prefix` ticks with the given
 // messages, then `held` in every tick; settled states are those from which
 // no tick can change an observable.
 class Settler {
  public:
-  Settler(kilobot::RobotLoop& loop, const Observe& observe, std::size_t max_states)
-      : loop_(loop), observe_(observe), max_states_(max_states) {}
+  Settler(kilobot::RobotLoop& loop, const Observe& observe, std::size_t max_states, Budget* budget)
+      : loop_(loop), observe_(observe), max_states_(max_states), budget_(budget) {}
+
+  // The phase's name, for the budget's messages and the progress line.
+  std::string phase;
 
   Settling run(const std::vector<Words>& start, const std::vector<std::vector<std::string>>& prefix,
                const std::vector<std::string>& held, std::vector<Words>* settled_states) {
@@ -70,10 +80,14 @@ class Settler {
     std::vector<bool> changes;  // some tick from the state changes an observable
     std::deque<std::uint32_t> queue;
     Settling out;
+    std::size_t bytes = 0;
+    const std::size_t state_bytes =
+        2 * (loop_.initial().size() * sizeof(std::uint32_t) + sizeof(Words)) + 4 * sizeof(void*) + sizeof(Words);
     auto id_of = [&](const Words& w) -> std::optional<std::uint32_t> {
       auto it = index.find(w);
       if (it != index.end()) return it->second;
       if (states.size() >= max_states_) return std::nullopt;
+      bytes += state_bytes;
       const auto id = static_cast<std::uint32_t>(states.size());
       index.emplace(w, id);
       states.push_back(w);
@@ -88,6 +102,7 @@ class Settler {
     }
     bool truncated = false;
     while (!queue.empty()) {
+      if (budget_ != nullptr) budget_->check(phase, states.size(), bytes);
       const auto s = queue.front();
       queue.pop_front();
       const Words state = states[s];
@@ -105,9 +120,10 @@ class Settler {
           continue;
         }
         succ[s].push_back(*id);
+        bytes += sizeof(std::uint32_t);
       }
     }
-    if (truncated) throw std::runtime_error(fmt::format("more than {} states under one stimulus", max_states_));
+    if (truncated) throw StimulusStateLimit(fmt::format("more than {} states under one stimulus", max_states_));
     const std::size_t n = states.size();
     // unsettled: a change is reachable (backwards from the changing states)
     std::vector<std::vector<std::uint32_t>> pred(n);
@@ -229,6 +245,7 @@ class Settler {
   kilobot::RobotLoop& loop_;
   Observe observe_;
   std::size_t max_states_;
+  Budget* budget_;
 };
 
 std::string set_text(const std::vector<std::string>& names) { return fmt::format("{{{}}}", fmt::join(names, ",")); }
@@ -328,37 +345,54 @@ TraceRun run_trace(const ControllerLts& c, kilobot::RobotLoop& loop, const std::
 }
 
 std::vector<LatencyRow> latency_table(kilobot::RobotLoop& a, kilobot::RobotLoop& b, const Observe& observe,
-                                      std::size_t max_states) {
+                                      std::size_t max_states, Budget* budget) {
   std::set<std::string> all;
   for (auto* loop : {&a, &b}) {
     for (const auto& name : receivable_names(*loop)) all.insert(name);
   }
   const std::vector<std::string> objects(all.begin(), all.end());
   std::vector<LatencyRow> rows;
-  Settler sa(a, observe, max_states), sb(b, observe, max_states);
+  Settler sa(a, observe, max_states, budget), sb(b, observe, max_states, budget);
   const std::vector<Words> ia{a.initial()}, ib{b.initial()};
   std::map<std::string, std::pair<std::vector<Words>, std::vector<Words>>> settled;  // per held object
-  auto settle = [&](Settler& s, const std::vector<Words>& start, const std::vector<std::vector<std::string>>& prefix,
-                    const std::vector<std::string>& held, std::vector<Words>* keep) {
-    try {
-      return s.run(start, prefix, held, keep);
-    } catch (const std::runtime_error&) {
-      return Settling{};  // no figure: too many states
+  std::map<std::string, std::pair<std::optional<std::string>, std::optional<std::string>>> unknown;  // per held object
+  // Once a limit of the budget is reached, every later row is unknown too
+  // (for the same reason), rather than searched past the limit.
+  std::optional<std::string> stopped;
+  auto settle = [&](Settler& s, const char* side, const std::string& stimulus, const std::vector<Words>& start,
+                    const std::vector<std::vector<std::string>>& prefix, const std::vector<std::string>& held,
+                    std::vector<Words>* keep) {
+    Settling out;
+    if (stopped) {
+      out.unknown = stopped;
+      return out;
     }
+    s.phase = fmt::format("measuring the latency of {} under {}", side, stimulus);
+    try {
+      if (budget != nullptr) budget->check_now(s.phase);
+      return s.run(start, prefix, held, keep);
+    } catch (const StimulusStateLimit& limit) {
+      out.unknown = limit.what();
+    } catch (const LimitExceeded& limit) {  // the budget's: time, memory, interrupt
+      out.unknown = limit.what();
+      stopped = limit.what();
+    }
+    return out;
   };
   for (const auto& c : objects) {
     LatencyRow row{"one colour held", fmt::format("{} every tick", c), {}, {}};
     auto& keep = settled[c];
-    row.a = settle(sa, ia, {}, {c}, &keep.first);
-    row.b = settle(sb, ib, {}, {c}, &keep.second);
+    row.a = settle(sa, "A", row.stimulus, ia, {}, {c}, &keep.first);
+    row.b = settle(sb, "B", row.stimulus, ib, {}, {c}, &keep.second);
+    unknown[c] = {row.a.unknown, row.b.unknown};
     rows.push_back(std::move(row));
   }
   for (std::size_t i = 0; i < objects.size(); ++i) {
     for (std::size_t j = i + 1; j < objects.size(); ++j) {
       const std::vector<std::string> both{objects[i], objects[j]};
       LatencyRow row{"two colours in a tick", fmt::format("{} in one tick, then nothing", set_text(both)), {}, {}};
-      row.a = settle(sa, ia, {both}, {}, nullptr);
-      row.b = settle(sb, ib, {both}, {}, nullptr);
+      row.a = settle(sa, "A", row.stimulus, ia, {both}, {}, nullptr);
+      row.b = settle(sb, "B", row.stimulus, ib, {both}, {}, nullptr);
       rows.push_back(std::move(row));
     }
   }
@@ -367,8 +401,19 @@ std::vector<LatencyRow> latency_table(kilobot::RobotLoop& a, kilobot::RobotLoop&
       if (c1 == c2) continue;
       LatencyRow row{"a colour change", fmt::format("{} every tick until settled, then {} every tick", c1, c2), {}, {}};
       const auto& from = settled[c1];
-      row.a = settle(sa, from.first, {}, {c2}, nullptr);
-      row.b = settle(sb, from.second, {}, {c2}, nullptr);
+      const auto& from_unknown = unknown[c1];
+      // from settled states that are not all known, no figure is known either
+      auto after = [&](Settler& s, const char* side, const std::vector<Words>& start,
+                       const std::optional<std::string>& before) {
+        if (before) {
+          Settling out;
+          out.unknown = fmt::format("the settling under {} every tick is unknown: {}", c1, *before);
+          return out;
+        }
+        return settle(s, side, row.stimulus, start, {}, {c2}, nullptr);
+      };
+      row.a = after(sa, "A", from.first, from_unknown.first);
+      row.b = after(sb, "B", from.second, from_unknown.second);
       rows.push_back(std::move(row));
     }
   }
@@ -377,10 +422,45 @@ std::vector<LatencyRow> latency_table(kilobot::RobotLoop& a, kilobot::RobotLoop&
 
 DiffPart diff_controllers(kilobot::RobotLoop& a, kilobot::RobotLoop& b, const DiffOptions& options) {
   DiffPart part;
-  part.lts_a = controller_lts(a, options.observe, options.max_states);
-  part.lts_b = controller_lts(b, options.observe, options.max_states);
+  Budget* budget = options.budget;
+  // Whether the budget is spent (then nothing else is attempted).
+  std::optional<std::string> stopped;
+  auto spent = [&](std::string_view phase) {
+    if (stopped || budget == nullptr) return stopped.has_value();
+    try {
+      budget->check_now(phase);
+    } catch (const LimitExceeded& limit) {
+      stopped = limit.what();
+    }
+    return stopped.has_value();
+  };
+  auto lts_bytes = [](const ControllerLts& c) {
+    return c.lts.transition_count() * (2 * sizeof(std::uint32_t) + 4 * sizeof(void*)) +
+           c.lts.state_count() * 8 * sizeof(void*) +
+           c.robot_states.size() * (sizeof(std::vector<std::uint32_t>) +
+                                    (c.robot_states.empty() ? 0 : c.robot_states[0].size() * sizeof(std::uint32_t)));
+  };
+  auto explore = [&](kilobot::RobotLoop& loop, const char* phase) {
+    ControllerLts c;
+    if (spent(phase)) {
+      c.complete = false;
+      c.limit = stopped;
+      return c;
+    }
+    c = controller_lts(loop, options.observe, options.max_states, budget, phase);
+    if (budget != nullptr) budget->retain(lts_bytes(c));
+    return c;
+  };
+  part.lts_a = explore(a, "exploring A's loop");
+  part.lts_b = explore(b, "exploring B's loop");
   const ControllerLts& la = part.lts_a;
   const ControllerLts& lb = part.lts_b;
+  SubsetLimits subset;
+  if (budget != nullptr) {
+    subset.poll = [budget](std::size_t built, std::size_t bytes) {
+      budget->check("determinising for trace equivalence", built, bytes);
+    };
+  }
   auto size_of = [&](const ControllerLts& c) {
     SideSize s;
     s.robot_states = c.robot_states.size();
@@ -390,15 +470,16 @@ DiffPart diff_controllers(kilobot::RobotLoop& a, kilobot::RobotLoop& b, const Di
     s.complete = c.complete;
     for (Equivalence e : options.equivalences) {
       SideSize::Minimised m{e, 0, 0, false, std::nullopt};
-      if (c.complete) {
+      if (c.complete && !spent("minimising")) {
         try {
-          Lts q = minimise(c.lts, e);
+          Lts q = minimise(c.lts, e, subset);
           m.states = q.state_count();
           m.transitions = q.transition_count();
           m.done = true;
           m.quotient = std::move(q);
         } catch (const std::runtime_error&) {
           m.done = false;
+          spent("minimising");  // a budget's limit stops what follows too
         }
       }
       s.minimised.push_back(m);
@@ -411,12 +492,19 @@ DiffPart diff_controllers(kilobot::RobotLoop& a, kilobot::RobotLoop& b, const Di
     Verdict v;
     v.equivalence = e;
     if (!la.complete || !lb.complete) {
-      v.inconclusive = fmt::format("more than {} robot states on one side", options.max_states);
+      const ControllerLts& cut = la.complete ? lb : la;
+      v.inconclusive = fmt::format("{}'s loop was not explored to the end: {}", la.complete ? "B" : "A",
+                                   cut.limit.value_or("a limit was reached"));
+      part.verdicts.push_back(std::move(v));
+      continue;
+    }
+    if (spent("comparing")) {
+      v.inconclusive = *stopped;
       part.verdicts.push_back(std::move(v));
       continue;
     }
     try {
-      Comparison c = compare(la.lts, lb.lts, e);
+      Comparison c = compare(la.lts, lb.lts, e, subset);
       v.equivalent = c.equivalent;
       if (c.trace) {
         v.trace = c.trace;
@@ -433,7 +521,7 @@ DiffPart diff_controllers(kilobot::RobotLoop& a, kilobot::RobotLoop& b, const Di
     }
     part.verdicts.push_back(std::move(v));
   }
-  if (options.latencies) part.latencies = latency_table(a, b, options.observe, options.max_states);
+  if (options.latencies) part.latencies = latency_table(a, b, options.observe, options.max_states, budget);
   return part;
 }
 

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "xpmc/fsm_export/equivalence.hpp"
+
 namespace xpmc::fsm_export {
 
 bool same_observation(const kilobot::RobotLoop& loop, std::span<const std::uint32_t> a,
@@ -56,8 +58,15 @@ std::string input_label(const kilobot::RobotLoop& loop, const kilobot::TickInput
   return fmt::format("in({})", fmt::join(received, ","));
 }
 
-ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe, std::size_t max_states) {
+ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe, std::size_t max_states,
+                             Budget* budget, std::string_view phase) {
   ControllerLts out;
+  // The bytes of what the exploration holds: per robot state its words
+  // twice (the list and the index) with the vectors' and the hash node's
+  // overhead; per tick its record and labels.
+  std::size_t bytes = 0;
+  const std::size_t state_bytes = 2 * (loop.initial().size() * sizeof(std::uint32_t) + sizeof(std::vector<std::uint32_t>)) +
+                                  4 * sizeof(void*);
   LtsBuilder builder;
   std::unordered_map<std::vector<std::uint32_t>, std::uint32_t, kilobot::StateWordsHash> index;
   std::deque<std::uint32_t> queue;
@@ -65,9 +74,11 @@ ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe, s
     auto it = index.find(w);
     if (it != index.end()) return it->second;
     if (out.robot_states.size() >= max_states) {
+      if (out.complete) out.limit = fmt::format("more than {} robot states", max_states);
       out.complete = false;
       return std::nullopt;
     }
+    bytes += state_bytes;
     const auto id = static_cast<std::uint32_t>(out.robot_states.size());
     index.emplace(w, id);
     out.robot_states.push_back(std::move(w));
@@ -86,6 +97,15 @@ ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe, s
   std::vector<Pending> ticks;
   std::vector<std::pair<std::uint32_t, std::string>> stuck;  // halted or error states
   while (!queue.empty()) {
+    if (budget != nullptr) {
+      try {
+        budget->check(phase, out.robot_states.size(), bytes);
+      } catch (const LimitExceeded& limit) {
+        out.complete = false;
+        out.limit = limit.what();
+        break;
+      }
+    }
     const std::uint32_t s = queue.front();
     queue.pop_front();
     const std::vector<std::uint32_t> state = out.robot_states[s];
@@ -104,6 +124,7 @@ ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe, s
       const auto t = robot_state(std::move(next));
       if (!t) continue;
       ++out.ticks;
+      bytes += sizeof(Pending) + input.capacity() + (output ? output->capacity() : 0);
       ticks.push_back({s, input, std::move(output), *t});
     }
   }

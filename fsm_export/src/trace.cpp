@@ -156,6 +156,7 @@ class SubsetStore {
     if (bytes > limits_.max_bytes) {
       throw LimitExceeded(limit_message("SubsetLimits::max_bytes", limits_.max_bytes, "bytes", id, "states"));
     }
+    if (limits_.poll && (id & 1023u) == 0) limits_.poll(id, bytes);
     pool_.insert(pool_.end(), set.begin(), set.end());
     offsets_.push_back(pool_.size());
     table_[i] = id;
@@ -313,6 +314,9 @@ std::optional<TraceDifference> shortest_difference(const Lts& first, const Lts& 
     if (nodes.size() >= limits.max_states) {
       throw LimitExceeded(
           limit_message("SubsetLimits::max_states", limits.max_states, "pairs of states", nodes.size(), "pairs"));
+    }
+    if (limits.poll && (nodes.size() & 1023u) == 0) {
+      limits.poll(nodes.size(), nodes.capacity() * sizeof(Node) + keys.size() * sizeof(std::uint64_t));
     }
     keys[i] = key;
     nodes.push_back(Node{x, y, parent, a});

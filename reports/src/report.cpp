@@ -646,6 +646,9 @@ void counterexamples_section(Page& page, const ReportInput& in) {
 }
 
 std::string settling(const json& s) {
+  if (s.contains("unknown") && !s.at("unknown").is_null()) {  // a limit: no figure, and not "never"
+    return fmt::format("<span class=\"unknown\" title=\"{}\">unknown</span>", html_escape(s.at("unknown").get<std::string>()));
+  }
   if (s.at("min").is_null()) return "never settles";
   if (s.at("may_never_settle").get<bool>()) return fmt::format("{}..never", s["min"].dump());
   if (s.at("min") == s.at("max")) return s["min"].dump();

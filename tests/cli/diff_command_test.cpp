@@ -145,6 +145,89 @@ TEST(DiffCommand, BadInputsExit2WithAReason) {
   EXPECT_TRUE(contains(s.err, "'X' cannot arrive")) << s.err;
 }
 
+// Issue 20, item 4: a latency figure that a limit cut is "unknown" in the
+// text and in JSON, never "never settles"; diff has --time-limit and
+// --max-memory, and what they stop is inconclusive with the limit named.
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(Hardening, Item4_ALatencyCutByTheStateLimitIsUnknownNotNever) {
+  cli::DiffOptions o;
+  o.a = kSegregation;
+  o.b = "fsm:segregation";
+  o.max_states = 10;
+  o.json = true;
+  const auto r = diff(o);
+  EXPECT_EQ(r.code, 3) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("result"), "inconclusive");
+  const auto& part = j.at("parts")[0];
+  for (const auto& v : part.at("verdicts")) {
+    EXPECT_EQ(v.at("verdict"), "inconclusive");
+    EXPECT_TRUE(contains(v.at("reason").get<std::string>(), "A's loop was not explored to the end: more than 10 "
+                                                            "robot states"))
+        << v.dump();
+  }
+  std::size_t unknown = 0;
+  for (const auto& row : part.at("latency")) {
+    for (const auto& side : {row.at("a"), row.at("b")}) {
+      if (side.at("unknown").is_null()) continue;
+      ++unknown;
+      EXPECT_TRUE(side.at("min").is_null());
+      EXPECT_TRUE(side.at("max").is_null());
+      EXPECT_FALSE(side.at("may_never_settle").get<bool>());
+    }
+  }
+  EXPECT_GT(unknown, 0u);
+  // the text shows the same rows as unknown, and no figure as "never"
+  o.json = false;
+  const auto t = diff(o);
+  EXPECT_EQ(t.code, 3);
+  EXPECT_EQ(count_of(t.out, " unknown") - count_of(t.out, "\n    unknown: "), unknown) << t.out;
+  EXPECT_FALSE(contains(t.out, "never settles")) << t.out;
+  EXPECT_TRUE(contains(t.out, "unknown: more than 10 states under one stimulus")) << t.out;
+}
+
+TEST(Hardening, Item4_DiffStopsAtItsTimeAndMemoryLimits) {
+  for (const bool memory : {false, true}) {
+    cli::DiffOptions o;
+    o.a = kSegregation;
+    o.b = "fsm:segregation";
+    o.json = true;
+    if (memory) {
+      o.max_memory = "1K";
+    } else {
+      o.time_limit = 1e-9;
+    }
+    const std::string limit = memory ? "the memory limit (1024 bytes) was reached" : "the time limit (1e-09 s) was reached";
+    const auto r = diff(o);
+    EXPECT_EQ(r.code, 3) << r.err;
+    const auto part = nlohmann::json::parse(r.out).at("parts")[0];
+    for (const auto& v : part.at("verdicts")) {
+      EXPECT_EQ(v.at("verdict"), "inconclusive");
+      EXPECT_TRUE(contains(v.at("reason").get<std::string>(), limit)) << v.dump();
+    }
+    EXPECT_FALSE(part.at("sizes").at("a").at("complete").get<bool>());
+    ASSERT_FALSE(part.at("latency").empty());
+    for (const auto& row : part.at("latency")) {
+      for (const auto& side : {row.at("a"), row.at("b")}) {
+        ASSERT_TRUE(side.at("unknown").is_string()) << row.dump();
+        EXPECT_TRUE(side.at("min").is_null());
+      }
+    }
+  }
+  cli::DiffOptions bad;
+  bad.a = kSegregation;
+  bad.b = "fsm:segregation";
+  bad.max_memory = "lots";
+  const auto r = diff(bad);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(contains(r.err, "--max-memory 'lots' is not a size")) << r.err;
+}
+
 // ---------------------------------------------------------------------------
 // `xpmc verify` on an FSM: the example property file, robot and swarm runs.
 

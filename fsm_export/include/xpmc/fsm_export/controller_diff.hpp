@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "xpmc/fsm_export/budget.hpp"
 #include "xpmc/fsm_export/controller_lts.hpp"
 #include "xpmc/fsm_export/equivalence.hpp"
 
@@ -63,10 +64,13 @@ struct SideSize {
 /// The settling time of one side for one input class: the ticks from the
 /// first tick of the stimulus until the observables can no longer change
 /// (min and max over every run; no max when some run may change them
-/// forever), and the observations it settles in.
+/// forever), and the observations it settles in. When a limit cut the search
+/// (`unknown` says which), no figure is known: min and max are empty and
+/// may_never_settle is false, and none of them means "never".
 struct Settling {
   std::optional<std::uint64_t> min, max;
   bool may_never_settle = false;
+  std::optional<std::string> unknown;  // why there is no figure (a limit)
   std::vector<std::string> settled_in;  // observation labels
 };
 
@@ -80,8 +84,11 @@ struct LatencyRow {
 /// side can receive (each side ignores the objects it cannot receive):
 /// each object held (arriving every tick), each pair in one tick then
 /// nothing, each change from one held object to another once settled.
+/// A row whose search passed `max_states` states or a limit of `budget` has
+/// its figures unknown (Settling::unknown), and so has a colour change that
+/// starts from such a row's settled states.
 std::vector<LatencyRow> latency_table(kilobot::RobotLoop& a, kilobot::RobotLoop& b, const Observe& observe,
-                                      std::size_t max_states = 1u << 22);
+                                      std::size_t max_states = 1u << 22, Budget* budget = nullptr);
 
 struct DiffPart {
   std::string assumption;  // empty: the loops as given; else what was assumed (a scenario)
@@ -96,6 +103,7 @@ struct DiffOptions {
   Observe observe;
   std::size_t max_states = 1u << 22;  // robot states per side
   bool latencies = true;
+  Budget* budget = nullptr;  // time, memory, interrupt, progress; none: max_states only
 };
 
 /// Compares the controllers of two loops (each with its scenario).

@@ -21,9 +21,11 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "xpmc/fsm_export/budget.hpp"
 #include "xpmc/fsm_export/lts.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
 
@@ -50,12 +52,17 @@ struct ControllerLts {
   /// False when `max_states` robot states were reached before the end: the
   /// LTS is then a prefix and no verdict on it means anything.
   bool complete = true;
+  /// When not complete: which limit stopped it.
+  std::optional<std::string> limit;
 };
 
 /// Explores the loop breadth-first from its initial state (inputs as its
-/// scenario allows) and builds the LTS.
+/// scenario allows) and builds the LTS. Past `max_states` robot states, or
+/// when `budget` says stop (its phase named by `phase`), the result is
+/// incomplete and says why.
 ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe,
-                             std::size_t max_states = std::numeric_limits<std::size_t>::max());
+                             std::size_t max_states = std::numeric_limits<std::size_t>::max(),
+                             Budget* budget = nullptr, std::string_view phase = "exploring the loop");
 
 /// The observation of a robot state, as the label of an output action:
 /// `out(led=red, motion=stop, sent={R})` (the parts Observe asks for).

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
@@ -44,6 +45,9 @@ struct SubsetLimits {
   std::size_t max_states = 10'000'000;
   /// Bytes of the subsets, the hash table and the transitions built.
   std::size_t max_bytes = std::size_t{2} << 30;
+  /// Called about every thousand subsets built; it may throw LimitExceeded
+  /// to stop the construction (a comparison's time limit, budget.hpp).
+  std::function<void(std::size_t built, std::size_t bytes)> poll;
 };
 
 /// A limit of SubsetLimits was reached; the message names it.
