@@ -961,11 +961,31 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
                      st.state_words, st.state_bits, st.state_bytes, st.bytes_per_state(),
                      human_bytes(static_cast<double>(st.peak_memory_bytes)),
                      human_bytes(static_cast<double>(peak_rss_bytes())));
+  // Each path is printed once: a finding and a property whose evidence is
+  // the same path (a count past the bound is often all three of
+  // bound-exceeded, firmware-overflow and counts_fit) refer to it after the
+  // first; --trace-dir and --json keep every one whole.
+  std::vector<std::pair<const ex::Evidence*, std::string>> printed;
+  auto print_once = [&](const ex::Evidence& e, const std::string& label) {
+    for (const auto& [before, where] : printed) {
+      const bool same = before->states == e.states && before->loop_start == e.loop_start &&
+                        before->overflow.has_value() == e.overflow.has_value() &&
+                        (!e.overflow || before->overflow->words == e.overflow->words);
+      if (same) {
+        const std::size_t n = evidence_steps(e);
+        out << fmt::format("    {}: the path of {} {}{} printed above for {}\n", e.what, n, robot ? "tick" : "step",
+                           n == 1 ? "" : "s", where);
+        return;
+      }
+    }
+    out << fmt::format("    {}:\n", e.what);
+    evidence_text(e, out);
+    printed.emplace_back(&e, label);
+  };
   for (const auto& f : findings) {
     out << fmt::format("\n{}: {}\n", f.kind, f.message);
     if (f.evidence) {
-      out << fmt::format("    {}:\n", f.evidence->what);
-      evidence_text(*f.evidence, out);
+      print_once(*f.evidence, f.kind);
       const auto path = write_trace(evidence_json(*f.evidence), f.kind);
       if (!path.empty()) out << fmt::format("    trace written to {}\n", path);
     }
@@ -1001,8 +1021,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       // A counterexample is printed step by step; a witness of what holds
       // in one line (its steps go to --trace-dir and --json).
       if (r.verdict == ex::Verdict::violated) {
-        out << fmt::format("    {}:\n", e.what);
-        evidence_text(e, out);
+        print_once(e, p.name.empty() ? p.text : p.name);
       } else {
         const std::size_t n = evidence_steps(e);
         const char* unit = robot ? "tick" : "step";

@@ -203,6 +203,36 @@ TEST(VerifyRobot, SwarmVerdictsAndTraces) {
   EXPECT_TRUE(contains(b.err, "in a swarm, name the robot")) << b.err;
 }
 
+// Issue 20, item 19: the crowd run found one path three times (the count
+// past the bound, the firmware overflow and counts_fit): it is printed once
+// and referred to after, while every trace file is still written whole.
+TEST(Hardening, Item19_EachCounterexampleIsPrintedOnce) {
+  const auto dir = temp_dir("crowd_once");
+  VerifyOptions o;
+  o.file = XPMC_SOURCE_DIR "/examples/segregation.lulu";
+  o.scenario = XPMC_SOURCE_DIR "/examples/scenarios/crowd.toml";
+  o.properties = {"crowd_overflows: counts_fit(255)"};
+  o.trace_dir = (dir / "traces").string();
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.err;
+  auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (auto at = r.out.find(what); at != std::string::npos; at = r.out.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("      tick 384:"), 1u) << r.out;
+  EXPECT_EQ(count("the path of 384 ticks printed above for bound-exceeded"), 2u) << r.out;
+  EXPECT_TRUE(contains(r.out, "firmware-overflow: robot 2")) << r.out;
+  EXPECT_TRUE(contains(r.out, "VIOLATED      crowd_overflows: counts_fit(255)")) << r.out;
+  std::size_t traces = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.trace_dir)) {
+    ++traces;
+    const auto rr = replay(o.file, entry.path().string());
+    EXPECT_EQ(rr.code, xpmc::cli::kExitHolds) << entry.path() << "\n" << rr.err;
+  }
+  EXPECT_EQ(traces, 3u);
+}
+
 TEST(VerifyRobot, BadScenarioAndProfileFilesAreLocatedErrors) {
   const auto dir = temp_dir("bad");
   const auto model = write(dir, "follower.lulu", kFollower);
