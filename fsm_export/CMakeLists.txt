@@ -19,7 +19,8 @@ set(XPMC_FIRMWARE_RUNTIME_FILES
     ${CMAKE_CURRENT_SOURCE_DIR}/runtime/xpmc_runtime.h
     ${CMAKE_CURRENT_SOURCE_DIR}/runtime/xpmc_runtime.c
     ${CMAKE_CURRENT_SOURCE_DIR}/runtime/xpmc_kilobot.c
-    ${CMAKE_CURRENT_SOURCE_DIR}/runtime/kilolib.h)
+    ${CMAKE_CURRENT_SOURCE_DIR}/runtime/kilolib.h
+    ${CMAKE_CURRENT_SOURCE_DIR}/runtime/xpmc_size_probe.c)
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/firmware_runtime_files.cpp
   COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/firmware_runtime_files.cpp

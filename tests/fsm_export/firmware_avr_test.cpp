@@ -12,6 +12,7 @@
 // the test skips, except under CI (CI=true), where it fails.
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -169,30 +170,21 @@ TEST_P(FirmwareOnAvr, TicksInSimavrAsTheModelDoes) {
                            "xpmc_kilobot.c > glue.log 2>&1";
   EXPECT_EQ(std::system(glue.c_str()), 0) << read_file(dir / "glue.log");
 
-  // What the runtime and the tables take: a probe that calls every entry
-  // point, against one that does not, both linked with --gc-sections.
-  fs::copy_file(fs::path(XPMC_TESTS_DIR) / "avr" / "size_probe.c", dir / "size_probe.c",
-                fs::copy_options::overwrite_existing);
-  const std::string avr = shell_quote(avr_gcc->string()) +
-                          " -std=c99 -mmcu=atmega328p -DF_CPU=8000000 -Os -Wall -Werror -ffunction-sections "
-                          "-fdata-sections -Wl,--gc-sections ";
-  const std::string probes = "cd " + q + " && " + avr + "-o probe.elf size_probe.c xpmc_runtime.c xpmc_model.c && " +
-                             avr + "-DXPMC_PROBE_EMPTY -o empty.elf size_probe.c && avr-size -A probe.elf empty.elf " +
-                             "> size.txt 2> size.log";
-  ASSERT_EQ(std::system(probes.c_str()), 0) << read_file(dir / "size.log");
-  // avr-size -A: per ELF, ".text N", ".data N", ".bss N" lines
-  std::istringstream sizes(read_file(dir / "size.txt"));
-  std::vector<std::map<std::string, long>> section(1);
-  for (std::string l; std::getline(sizes, l);) {
-    if (l.rfind("empty.elf", 0) == 0) section.emplace_back();
-    std::istringstream f(l);
-    std::string name;
-    long bytes = 0;
-    if (f >> name >> bytes) section.back()[name] = bytes;
+  // What the runtime and the tables take, as the exported Makefile's
+  // `make size` prints it (a probe that calls every runtime entry point,
+  // less an empty program, both linked with --gc-sections): the figure the
+  // docs quote is the one a user gets (issue 20, item 18).
+  {
+    std::ofstream mk(dir / "Makefile");
+    mk << fw::firmware_makefile(GetParam().filename().string());
   }
-  ASSERT_EQ(section.size(), 2u) << read_file(dir / "size.txt");
-  const long flash = section[0][".text"] + section[0][".data"] - section[1][".text"] - section[1][".data"];
-  const long ram = section[0][".data"] + section[0][".bss"] - section[1][".data"] - section[1][".bss"];
+  const std::string size_cmd = "cd " + q + " && make -s size CC=" + shell_quote(avr_gcc->string()) +
+                               " > size.txt 2> size.log";
+  ASSERT_EQ(std::system(size_cmd.c_str()), 0) << read_file(dir / "size.log");
+  long flash = -1, ram = -1;
+  const std::string size_line = read_file(dir / "size.txt");
+  ASSERT_EQ(std::sscanf(size_line.c_str(), "runtime + tables: %ld bytes of flash, %ld bytes of RAM", &flash, &ram), 2)
+      << size_line;
   EXPECT_GT(flash, 0);
   EXPECT_GT(ram, 0);
   RecordProperty("flash_bytes", static_cast<int>(flash));

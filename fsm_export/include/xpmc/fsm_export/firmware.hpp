@@ -61,6 +61,7 @@ std::uint64_t firmware_model_hash(const model::Model& expanded);
 struct FirmwareVerdict {
   std::string name;      // the property's name, or its text when unnamed
   std::string verdict;   // holds, violated, inconclusive
+  std::string run;       // where it was checked: "robot, free inputs", "robot, scenario F"
 };
 
 /// What the exported files say was checked.
@@ -90,5 +91,13 @@ std::vector<FirmwareFile> firmware_tables(const model::CompiledModel& model, con
 /// xpmc_runtime.c, the Kilobot glue xpmc_kilobot.c, and kilolib.h (the
 /// kilolib declarations the glue uses, for building without kilolib).
 const std::vector<FirmwareFile>& firmware_runtime();
+
+/// The exported directory's Makefile (for avr-gcc): `make` builds the
+/// robot's firmware against kilolib, `make tables` the runtime and tables
+/// alone, `make size` prints what the runtime and the tables take on the
+/// robot (flash and RAM of xpmc_size_probe.c, which calls every runtime
+/// entry point, less those of an empty program: the figure the
+/// documentation and the benchmarks quote). `source` is named in a comment.
+std::string firmware_makefile(const std::string& source);
 
 }  // namespace xpmc::fsm_export
