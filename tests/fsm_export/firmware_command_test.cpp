@@ -69,8 +69,13 @@ TEST(ExportFirmware, WritesTheStampedFilesWhenEveryPropertyHolds) {
   }
   const std::string h = read(dir / "xpmc_model.h");
   EXPECT_TRUE(contains(h, " * verified: all 20 properties hold")) << h.substr(0, 800);
-  EXPECT_TRUE(contains(h, " *   firmware_counts_fit: holds"));
-  EXPECT_TRUE(contains(h, " *   red_only_stays_red: holds"));
+  // issue 20, item 17: each verdict with its run (a scenario's hold only under it)
+  EXPECT_TRUE(contains(h, " *   firmware_counts_fit: holds (robot, free inputs)\n")) << h.substr(0, 1600);
+  EXPECT_TRUE(contains(h, " *   no_conflict: holds (robot, free inputs)\n"));
+  EXPECT_TRUE(contains(h, " *   red_only_stays_red: holds (robot, scenario "));
+  EXPECT_TRUE(contains(h, "scenarios/only_red.toml)\n"));
+  for (const char* f : {"xpmc_size_probe.c"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  EXPECT_TRUE(contains(read(dir / "Makefile"), "\nsize: xpmc_probe.elf xpmc_empty.elf\n"));
   EXPECT_TRUE(contains(h, "#define XPMC_VERIFIED            1u"));
   EXPECT_TRUE(contains(h, "#define XPMC_OBJ_END 14u")) << h;
   EXPECT_TRUE(contains(h, "#define XPMC_AGENT_led_rgb 2u")) << h;
@@ -87,7 +92,7 @@ TEST(ExportFirmware, RefusesWhenAPropertyIsViolated) {
   const Outcome r = run(o);
   EXPECT_EQ(r.code, xpmc::cli::kExitViolated);
   EXPECT_TRUE(contains(r.err, "not exported")) << r.err;
-  EXPECT_TRUE(contains(r.err, "leds_off: violated")) << r.err;
+  EXPECT_TRUE(contains(r.err, "leds_off: violated (robot, free inputs)")) << r.err;
   EXPECT_TRUE(contains(r.err, "--unverified")) << r.err;
   EXPECT_FALSE(fs::exists(dir));
 }
