@@ -6,6 +6,7 @@ xpmc_module(kilobot_abstraction
     src/robot.cpp
     src/scenario.cpp
     src/swarm.cpp
+    src/toml_text.cpp
   PUBLIC_DEPS xpmc::model)
 # toml++ is used header-only (TOML_HEADER_ONLY), so nothing is linked.
 target_include_directories(xpmc_kilobot_abstraction PRIVATE ${TOMLPLUSPLUS_INCLUDE_DIRS})
