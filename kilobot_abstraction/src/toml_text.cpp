@@ -96,6 +96,11 @@ class Scanner {
         continue;
       }
       if (!triple && c == '\n') return;  // an unterminated string: the parser says so
+      if (risky_code_point()) {
+        return fail(fmt::format("U+{:04X} in a string: toml++ 3.3 cannot read U+00A1 to U+0499 safely; write it "
+                                "as \\u{:04X} in a \"...\" string",
+                                code_point(), code_point()));
+      }
       if (c == quote && (!triple || t_.substr(i_, 3) == std::string(3, quote))) {
         advance(triple ? 3 : 1);
         // up to two more quotes close a multi-line string (`""""` ends with one)
@@ -104,6 +109,26 @@ class Scanner {
       }
       advance(1);
     }
+  }
+
+  // The code point that starts at i_ (UTF-8; 0xFFFD for a broken sequence).
+  std::uint32_t code_point() const {
+    const auto b = [&](std::size_t k) { return i_ + k < t_.size() ? static_cast<unsigned char>(t_[i_ + k]) : 0u; };
+    const unsigned u = b(0);
+    if (u < 0x80) return u;
+    if ((u & 0xE0) == 0xC0 && (b(1) & 0xC0) == 0x80) return ((u & 0x1Fu) << 6) | (b(1) & 0x3Fu);
+    if ((u & 0xF0) == 0xE0 && (b(1) & 0xC0) == 0x80 && (b(2) & 0xC0) == 0x80) {
+      return ((u & 0x0Fu) << 12) | ((b(1) & 0x3Fu) << 6) | (b(2) & 0x3Fu);
+    }
+    return 0xFFFD;
+  }
+  // toml++ 3.3.0's is_non_ascii_horizontal_whitespace reaches unreachable
+  // code for U+00A1..U+0499, and its look-ahead can reach a string's
+  // characters too.
+  bool risky_code_point() const {
+    if (static_cast<unsigned char>(t_[i_]) < 0x80) return false;
+    const std::uint32_t c = code_point();
+    return c >= 0xA1 && c <= 0x499;
   }
 
   void advance(std::size_t n) {
