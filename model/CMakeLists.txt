@@ -2,6 +2,7 @@ xpmc_module(model
   SOURCES
     src/compiled.cpp
     src/diagnostic.cpp
+    src/escape.cpp
     src/expand.cpp
     src/lexer.cpp
     src/load.cpp

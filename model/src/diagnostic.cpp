@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "xpmc/model/escape.hpp"
+
 namespace xpmc::model {
 
 std::string_view to_string(Severity severity) noexcept {
@@ -38,16 +40,7 @@ void Diagnostics::promote_warnings(std::string_view prefix) {
 
 namespace {
 
-// Length of the valid UTF-8 sequence starting at `s[i]`, or 0.
-std::size_t utf8_length(std::string_view s, std::size_t i) {
-  const auto b = static_cast<unsigned char>(s[i]);
-  const std::size_t n = b < 0x80 ? 1 : (b >> 5) == 0x6 ? 2 : (b >> 4) == 0xe ? 3 : (b >> 3) == 0x1e ? 4 : 0;
-  if (n == 0 || i + n > s.size()) return 0;
-  for (std::size_t k = 1; k < n; ++k) {
-    if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return 0;
-  }
-  return n;
-}
+using escape::utf8_length;
 
 // The source line, then a caret line that keeps the line's tabs so the caret
 // lands under the right character in any terminal. Valid UTF-8 is shown as
