@@ -13,6 +13,7 @@
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
+#include "xpmc/model/escape.hpp"
 #include "xpmc/model/printer.hpp"
 
 namespace xpmc::fsm_export {
@@ -70,28 +71,10 @@ FirmwareLayout layout_of(const CompiledModel& m, const kilobot::RobotLoop* loop)
   return l;
 }
 
-std::string c_string(std::string_view text) {
-  std::string out = "\"";
-  for (char ch : text) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (ch == '\n') {
-      out += "\\n\"\n    \"";
-    } else if (static_cast<unsigned char>(ch) < 0x20 || static_cast<unsigned char>(ch) >= 0x7f) {
-      out += fmt::format("\\{:03o}", static_cast<unsigned char>(ch));
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
+using model::escape::c_string;
 
 // A comment line's text: nothing that could end the comment.
-std::string comment_safe(std::string text) {
-  for (std::size_t i = 0; (i = text.find("*/", i)) != std::string::npos;) text.replace(i, 2, "* /");
-  return text;
-}
+std::string comment_safe(std::string_view text) { return model::escape::c_comment(text); }
 
 // How the Kilobot glue answers a request, from the built-in profile's
 // input agents (semantics.md section 7, step 2).
@@ -549,26 +532,21 @@ std::vector<FirmwareFile> firmware_tables(const CompiledModel& m, const kilobot:
     inconclusive += v.verdict == "inconclusive";
   }
 
-  // The stamp, as comment lines and as text on the robot.
-  std::string stamp_lines = fmt::format("{}\nmodel: {} ({}), XXH3-64 {:016x}\n", stamp.xpmc_version, stamp.source,
-                                        m.source().name.value, stamp.model_hash);
-  if (!stamp.expansion.empty()) stamp_lines += stamp.expansion + "\n";
-  stamp_lines += stamp.verified
-                     ? fmt::format("verified: all {} properties hold\n", stamp.properties.size())
-                     : fmt::format("UNVERIFIED: exported with --unverified ({} hold, {} violated, {} inconclusive)\n",
-                                   holds, violated, inconclusive);
-  for (const auto& v : stamp.properties) stamp_lines += fmt::format("  {}: {}\n", v.name, v.verdict);
-  std::string comment;
-  {
-    std::string line;
-    for (char ch : comment_safe(stamp_lines)) {
-      if (ch == '\n') {
-        comment += " * " + line + "\n";
-        line.clear();
-      } else {
-        line += ch;
-      }
-    }
+  // The stamp, as comment lines and as text on the robot: the lines hold
+  // the exact text (a file name with a newline is one line).
+  std::vector<std::string> lines{
+      stamp.xpmc_version,
+      fmt::format("model: {} ({}), XXH3-64 {:016x}", stamp.source, m.source().name.value, stamp.model_hash)};
+  if (!stamp.expansion.empty()) lines.push_back(stamp.expansion);
+  lines.push_back(stamp.verified
+                      ? fmt::format("verified: all {} properties hold", stamp.properties.size())
+                      : fmt::format("UNVERIFIED: exported with --unverified ({} hold, {} violated, {} inconclusive)",
+                                    holds, violated, inconclusive));
+  for (const auto& v : stamp.properties) lines.push_back(fmt::format("  {}: {}", v.name, v.verdict));
+  std::string stamp_lines, comment;
+  for (const auto& line : lines) {
+    stamp_lines += line + "\n";
+    comment += " * " + comment_safe(line) + "\n";
   }
 
   const Plan plan = std::get<Plan>(plan_of(m, l, loop));

@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include "xpmc/model/escape.hpp"
 #include "xpmc/model/printer.hpp"
 
 namespace xpmc::fsm_export {
@@ -51,12 +52,9 @@ bool identifier_part(std::string_view name) {
   });
 }
 
-// Text from the model or the user inside a /* */ comment.
-std::string comment_safe(std::string text) {
-  for (std::size_t at = text.find("*/"); at != std::string::npos; at = text.find("*/", at)) text.replace(at, 2, "* /");
-  std::replace(text.begin(), text.end(), '\n', ' ');
-  return text;
-}
+// Text from the model or the user inside a /* */ comment (SPIN runs the
+// model through the C preprocessor).
+std::string comment_safe(std::string_view text) { return model::escape::c_comment(text); }
 
 // The narrowest Promela integer type that holds 0..bound.
 std::string_view type_for(std::uint64_t bound) {

@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 
+#include "xpmc/model/escape.hpp"
+
 extern "C" {
 extern gvplugin_library_t gvplugin_core_LTX_library;          // renderers: svg, dot, ...
 extern gvplugin_library_t gvplugin_dot_layout_LTX_library;    // dot
@@ -99,20 +101,9 @@ struct GraphDeleter {
 char* text(std::string& s) { return s.data(); }
 
 // Graphviz reads backslash escapes in labels (\n, \l, \N, ...): the text is
-// written so that only its line breaks are read as such.
-std::string label_text(std::string_view s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '\\') {
-      out += "\\\\";
-    } else if (c == '\n') {
-      out += "\\n";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
+// written so that only its line breaks are read as such, and nothing in it
+// (a control character, invalid UTF-8) reaches the SVG, which XML forbids.
+std::string label_text(std::string_view s) { return model::escape::dot_label(s); }
 
 void set(void* object, std::string key, std::string value) {
   std::string empty;

@@ -10,27 +10,14 @@
 #include <fmt/format.h>
 
 #include "xpmc/kilobot_abstraction/profile.hpp"
+#include "xpmc/model/escape.hpp"
 #include "xpmc/reports/views.hpp"
 
 namespace xpmc::reports {
 
 using nlohmann::json;
 
-std::string html_escape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string html_escape(std::string_view text) { return model::escape::html(text); }
 
 namespace {
 

@@ -278,6 +278,37 @@ TEST(FirmwareLimits, AProgramWithTooManySelectorsIsRefused) {
                    .has_value());
 }
 
+// Issue 20, item 11: the stamp quotes the model's path in a C string and in
+// comments. A path with a trigraph (question marks and a slash end the string under -trigraphs),
+// quotes, a comment's end and start, a newline, backslashes, control and
+// non-UTF-8 bytes compiles with -std=c99 -trigraphs -Wall -Werror, and the
+// stamp text on the robot reads back the exact path.
+TEST(Hardening, Item11_AHostilePathInTheStampCompilesAndReadsBack) {
+  XPMC_REQUIRE_CC(cc);
+  std::string error;
+  auto f = compile_text("light_follower.lulu", read_text(source_dir() / "examples" / "light_follower.lulu"), error);
+  ASSERT_TRUE(f) << error;
+  const std::string path = "dir/we?" "?/q\"*/ /* \nback\\slash\\\x1b\xff ?" "?= ?" "?' end\\";
+  fw::FirmwareStamp stamp = test_stamp(path);
+  stamp.properties.push_back({"p?" "?/\"*/\n", "holds"});
+  HostFirmware c(*cc, fw::firmware_tables(*f->compiled, nullptr, stamp), "fw_item11", {},
+                 "-trigraphs -Wtrigraphs -Wcomment");
+  ASSERT_TRUE(c.failure().empty()) << c.failure();
+  const char* text = c.symbol<const char*>("xpmc_stamp_text");
+  ASSERT_NE(text, nullptr) << c.failure();
+  const std::string stamp_text(text);
+  EXPECT_NE(stamp_text.find("\nmodel: " + path + " ("), std::string::npos) << stamp_text;
+  EXPECT_NE(stamp_text.find("\n  p?" "?/\"*/\n: holds\n"), std::string::npos) << stamp_text;
+  // the comments: one line each, nothing that ends or nests them
+  const std::string h = read_text(c.dir() / "xpmc_model.h");
+  const std::string head = h.substr(0, h.find("#ifndef"));
+  EXPECT_EQ(head.find("*/"), head.rfind("*/")) << head;  // the comment's own end, once
+  EXPECT_EQ(head.find("??"), std::string::npos) << head;
+  EXPECT_NE(head.find(" * model: dir/we? ?/q\"* / / * \\nback\\slash\\\\x1b\\xff ? ?= ? ?' end\\ ("),
+            std::string::npos)
+      << head;
+}
+
 // Which models the agreement covers: every example and corpus model steps;
 // the Kilobot ones tick.
 TEST(FirmwareCoverage, EveryExampleAndCorpusModelIsExportable) {

@@ -213,3 +213,40 @@ TEST(PromelaExport, RefusesTooManyUndecidedCheckingRules) {
 }
 
 }  // namespace
+
+namespace {
+
+// Issue 20, item 11: the file name and the note go into the model's header
+// comment. SPIN reads the model through the C preprocessor, so a name that
+// ends or opens a comment, holds a trigraph, a newline, a backslash, control
+// or non-UTF-8 bytes must stay inside the comment, on its line.
+TEST(Hardening, Item11_AHostileFileNameStaysInsideTheHeaderComment) {
+  const auto f = compile(kIncrement);
+  ASSERT_TRUE(f);
+  PromelaOptions o;
+  o.source_name = "dir/we?" "?/q\"*/ init { assert(false) } /* \nxyzzy\\slash\x1b\xff";
+  o.note = "note */ with\nnewline";
+  const std::string text = to_promela(*f->compiled, o);
+  const std::string head = text.substr(0, text.find("*/") + 2);
+  EXPECT_TRUE(contains(head, "dir/we? ?/q\"* / init { assert(false) } / * \\nxyzzy\\slash\\x1b\\xff")) << head;
+  EXPECT_TRUE(contains(head, "note * / with\\nnewline")) << head;
+  EXPECT_FALSE(contains(text, "?" "?")) << text.substr(0, 400);
+  EXPECT_FALSE(contains(text, "\x1b"));
+  // what SPIN sees after the preprocessor: none of the name, and a model that SPIN accepts
+  const auto spin = xpmc::testing::find_on_path("spin");
+  const auto cc = xpmc::testing::find_on_path("cc");
+  if (!cc) GTEST_SKIP() << "no cc on PATH";
+  xpmc::testing::TempDir dir("promela_item11");
+  std::ofstream(dir.path() / "model.pml") << text;
+  const std::string cmd = "cd " + xpmc::testing::shell_quote(dir.path().string()) +
+                          " && cc -E -P -x c -trigraphs -Wall -Werror model.pml > pre.pml 2> cpp.log";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << xpmc::testing::read_file(dir.path() / "cpp.log");
+  const std::string pre = xpmc::testing::read_file(dir.path() / "pre.pml");
+  EXPECT_FALSE(contains(pre, "assert(false)")) << pre.substr(0, 400);
+  EXPECT_FALSE(contains(pre, "xyzzy")) << pre.substr(0, 400);
+  if (spin) {
+    EXPECT_EQ(xpmc::testing::spin_generate(*spin, dir.path(), text), "");
+  }
+}
+
+}  // namespace

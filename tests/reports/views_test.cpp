@@ -183,3 +183,30 @@ TEST(Render, LabelsReachThePictureAsWritten) {
 }
 
 }  // namespace
+
+namespace {
+
+// Issue 20, item 11: labels from the inputs (an FSM's state names, a file
+// name in the title) with quotes, markup, Graphviz's own escapes, control
+// characters and invalid UTF-8 reach the SVG as the text they are, and the
+// SVG stays well-formed XML (which forbids those control characters).
+TEST(Hardening, Item11_HostileLabelsReachTheSvgAsTheirText) {
+  rp::Drawing d;
+  d.title = "title \x1b[31m & <b> \"q\" \xff";
+  const auto a = d.add_node("a", "a\\N \"quoted\" <tag> & 'x' \x01\nsecond \xe2\x80\xae line");
+  const auto b = d.add_node("b", "b");
+  d.add_edge(a, b, "edge \\l \x7f */ ]]> -->");
+  const Svg svg = svg_of(d);
+  ASSERT_TRUE(svg.valid());
+  EXPECT_TRUE(has_text(svg, "title \\x1b[31m & <b> \"q\" \\xff"));
+  EXPECT_TRUE(has_text(svg, "a\\N \"quoted\" <tag> & 'x' \\x01"));
+  EXPECT_TRUE(has_text(svg, "second \\u202e line"));
+  EXPECT_TRUE(has_text(svg, "edge \\l \\x7f */ ]]> -->"));
+  for (const auto format : {rp::Format::svg, rp::Format::dot}) {
+    const std::string text = rp::render(d, format);
+    for (char c : text) EXPECT_FALSE((static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') || c == 0x7f);
+    EXPECT_EQ(text.find('\xff'), std::string::npos);
+  }
+}
+
+}  // namespace

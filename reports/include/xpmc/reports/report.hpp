@@ -54,7 +54,8 @@ Drawing trace_view(const nlohmann::json& trace, const std::string& title, std::s
 /// picture cannot be drawn.
 std::string html_report(const ReportInput& input);
 
-/// Text for HTML: & < > " ' escaped.
+/// Text for HTML: model::escape::html (& < > " ' escaped, control
+/// characters and invalid UTF-8 in the visible notation).
 std::string html_escape(std::string_view text);
 
 }  // namespace xpmc::reports
