@@ -1,8 +1,11 @@
 #include "xpmc/model/load.hpp"
 
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 
 #include <fmt/format.h>
 
@@ -45,7 +48,50 @@ std::optional<SourceFile> read_source_file(const std::filesystem::path& path, st
     error = fmt::format("cannot read '{}': read error", path.string());
     return std::nullopt;
   }
+  InputLog::note(path);
   return SourceFile(path.string(), std::move(s));
+}
+
+namespace {
+
+struct Log {
+  std::mutex mutex;
+  std::size_t depth = 0;  // InputLogs alive
+  std::vector<FileIdentity> files;
+};
+
+Log& the_log() {
+  static Log log;
+  return log;
+}
+
+}  // namespace
+
+InputLog::InputLog() {
+  Log& log = the_log();
+  const std::lock_guard<std::mutex> lock(log.mutex);
+  if (log.depth++ == 0) log.files.clear();
+}
+
+InputLog::~InputLog() {
+  Log& log = the_log();
+  const std::lock_guard<std::mutex> lock(log.mutex);
+  if (--log.depth == 0) log.files.clear();
+}
+
+void InputLog::note(const std::filesystem::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return;
+  Log& log = the_log();
+  const std::lock_guard<std::mutex> lock(log.mutex);
+  if (log.depth == 0) return;
+  log.files.push_back({static_cast<std::uint64_t>(st.st_dev), static_cast<std::uint64_t>(st.st_ino), path.string()});
+}
+
+std::vector<FileIdentity> InputLog::files() {
+  Log& log = the_log();
+  const std::lock_guard<std::mutex> lock(log.mutex);
+  return log.files;
 }
 
 }  // namespace xpmc::model

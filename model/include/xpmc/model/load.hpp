@@ -1,9 +1,11 @@
 // Reading a Lulu file: parse, validate, apply --strict.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/model.hpp"
@@ -33,7 +35,33 @@ LoadResult load(const SourceFile& file, const LoadOptions& options = {});
 inline constexpr std::uintmax_t kMaxSourceBytes = 64u << 20;
 
 /// Reads a file into a SourceFile named `path` as given. On failure returns
-/// nothing and sets `error` to a one-line reason.
+/// nothing and sets `error` to a one-line reason. The file is noted in the
+/// InputLog.
 std::optional<SourceFile> read_source_file(const std::filesystem::path& path, std::string& error);
+
+/// A file as the system knows it: two names of one file (a link, a
+/// symbolic link, `./x` and `x`) give the same identity.
+struct FileIdentity {
+  std::uint64_t device = 0, inode = 0;
+  std::string path;  // the name it was read by
+};
+
+/// The files a command has read, so that none of its outputs replaces one
+/// of them (cli/src/output_file.hpp). A command that writes files keeps an
+/// InputLog for as long as it runs; a command it runs inside (export
+/// firmware's and report's verification) adds to the same log. Outside
+/// every InputLog nothing is noted.
+class InputLog {
+ public:
+  InputLog();  // the outermost one begins an empty log
+  ~InputLog();
+  InputLog(const InputLog&) = delete;
+  InputLog& operator=(const InputLog&) = delete;
+
+  /// Notes a file read by `path` (a file that is not there is left out).
+  static void note(const std::filesystem::path& path);
+  /// The files noted since the outermost InputLog began.
+  static std::vector<FileIdentity> files();
+};
 
 }  // namespace xpmc::model
