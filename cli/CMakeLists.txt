@@ -1,5 +1,5 @@
 add_library(xpmc_cli_commands STATIC src/check_command.cpp src/controller_input.cpp src/diff_command.cpp
-            src/export_command.cpp src/firmware_command.cpp src/model_input.cpp
+            src/export_command.cpp src/firmware_command.cpp src/model_input.cpp src/output_file.cpp
             src/render_command.cpp src/report_command.cpp src/report_spec.cpp src/robot_trace.cpp src/simulate_command.cpp src/trace_format.cpp src/verify_command.cpp)
 target_include_directories(xpmc_cli_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(xpmc_cli_commands PUBLIC XPMC_VERSION="${PROJECT_VERSION}")

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "exit_codes.hpp"
+#include "output_file.hpp"
 #include "xpmc/model/expand.hpp"
 #include "xpmc/model/load.hpp"
 #include "xpmc/model/printer.hpp"
@@ -152,10 +153,8 @@ int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err)
   auto source = model::read_source_file(options.file, read_error);
   if (!source) {
     if (options.json) {
-      out << nlohmann::json{{"format", "xpmc-check"}, {"version", 1}, {"file", options.file}, {"status", "error"},
-                            {"error", read_error}}
-                 .dump(2)
-          << "\n";
+      out << json_document({{"format", "xpmc-check"}, {"version", 1}, {"file", options.file}, {"status", "error"},
+                            {"error", read_error}});
     } else {
       err << fmt::format("xpmc: error: {}\n", read_error);
     }
@@ -194,7 +193,7 @@ int run_check(const CheckOptions& options, std::ostream& out, std::ostream& err)
       j["expansion"] = {{"robots", used.robots}, {"id", used.own_id}, {"wildcards", model::to_string(used.flavour)}};
     }
     if (!expand_err.str().empty()) j["expand_error"] = expand_err.str();
-    out << j.dump(2) << "\n";
+    out << json_document(j);
     return ok ? kExitHolds : kExitBadInput;
   }
   err << model::render(result.diagnostics, *source) << expand_err.str();

@@ -1,8 +1,8 @@
 #include "diff_command.hpp"
 
 #include <filesystem>
-#include <fstream>
 #include <ostream>
+#include <sstream>
 #include <tuple>
 
 #include <fmt/format.h>
@@ -10,6 +10,7 @@
 
 #include "controller_input.hpp"
 #include "exit_codes.hpp"
+#include "output_file.hpp"
 #include "robot_trace.hpp"
 #include "xpmc/fsm_export/controller_diff.hpp"
 
@@ -299,6 +300,7 @@ int diff_exit_code(const DiffRun& run) {
 }
 
 int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
+  const model::InputLog inputs;
   auto computed = compute_diff(options, err);
   if (!computed) return kExitBadInput;
   const DiffRun& run = *computed;
@@ -306,29 +308,33 @@ int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
   const auto& a = run.a;
   const auto& b = run.b;
   if (!options.write_lts.empty()) {
+    // One directory of .aut files, written whole (output_file.hpp).
     const fe::DiffPart& part = parts[0];
-    std::error_code ec;
-    std::filesystem::create_directories(options.write_lts, ec);
-    auto write = [&](const std::string& name, const fe::Lts& lts) {
-      std::ofstream f(std::filesystem::path(options.write_lts) / name);
-      fe::write_aut(f, lts);
-      if (!f) {
-        err << fmt::format("xpmc: error: cannot write {}/{}\n", options.write_lts, name);
-        return false;
-      }
-      return true;
+    std::vector<OutputFile> files;
+    auto add = [&](const std::string& name, const fe::Lts& lts) {
+      std::ostringstream text;
+      fe::write_aut(text, lts);
+      files.push_back({name, text.str()});
     };
     for (auto [side, lts, size] : {std::tuple{"a", &part.lts_a, &part.a}, std::tuple{"b", &part.lts_b, &part.b}}) {
-      if (!write(fmt::format("{}.aut", side), lts->lts)) return kExitBadInput;
+      add(fmt::format("{}.aut", side), lts->lts);
       for (const auto& m : size->minimised) {
-        if (m.quotient && !write(fmt::format("{}.{}.aut", side, fe::to_string(m.equivalence)), *m.quotient)) {
-          return kExitBadInput;
-        }
+        if (m.quotient) add(fmt::format("{}.{}.aut", side, fe::to_string(m.equivalence)), *m.quotient);
       }
     }
+    const auto aut_file = [](std::string_view entry) {  // a.aut, b.branching.aut, ...
+      return (entry.starts_with("a.") || entry.starts_with("b.")) && entry.ends_with(".aut") &&
+             entry.find('/') == std::string_view::npos;
+    };
+    std::string warning;
+    if (const std::string failed = write_directory(options.write_lts, files, aut_file, &warning); !failed.empty()) {
+      err << fmt::format("xpmc: error: --write-lts: {}\n", failed);
+      return kExitBadInput;
+    }
+    if (!warning.empty()) err << fmt::format("xpmc: warning: {}\n", warning);
   }
   if (options.json) {
-    out << diff_document(run, options).dump(2) << "\n";
+    out << json_document(diff_document(run, options));
   } else {
     out << fmt::format("xpmc diff: A = {} ({}), B = {} ({})\n", a->spec, a->kind(), b->spec, b->kind());
     out << fmt::format("observing {}; inputs: {}\n", options.observe,

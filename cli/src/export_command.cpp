@@ -1,6 +1,5 @@
 #include "export_command.hpp"
 
-#include <fstream>
 #include <ostream>
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "exit_codes.hpp"
+#include "output_file.hpp"
 #include "xpmc/fsm_export/promela.hpp"
 
 namespace xpmc::cli {
@@ -61,6 +61,7 @@ int run_export(const ExportOptions& options, std::ostream& out, std::ostream& er
 }
 
 int run_export_promela(const ExportPromelaOptions& options, std::ostream& out, std::ostream& err) {
+  const model::InputLog inputs;
   auto runnable = read_runnable(options.file, options.strict, options.expansion, err);
   if (!runnable) return kExitBadInput;
   const model::CompiledModel& m = *runnable->compiled;
@@ -80,11 +81,8 @@ int run_export_promela(const ExportPromelaOptions& options, std::ostream& out, s
   }
   const std::string text = fsm_export::to_promela(m, promela);
   if (!options.output.empty()) {
-    std::ofstream file(options.output, std::ios::binary);
-    file << text;
-    file.close();
-    if (!file) {
-      err << fmt::format("xpmc: error: cannot write '{}'\n", options.output);
+    if (const std::string failed = write_file(options.output, text); !failed.empty()) {
+      err << fmt::format("xpmc: error: {}\n", failed);
       return kExitBadInput;
     }
   }
@@ -109,7 +107,7 @@ int run_export_promela(const ExportPromelaOptions& options, std::ostream& out, s
         {"bytes", text.size()},
         {"lines", static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'))}};
     if (options.output.empty()) doc["text"] = text;
-    out << doc.dump(2) << "\n";
+    out << json_document(doc);
     return kExitHolds;
   }
   if (options.output.empty()) {

@@ -1,4 +1,6 @@
 // The xpmc binary: parses the command line and hands over to the library.
+#include <unistd.h>
+
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -7,13 +9,37 @@
 #include "diff_command.hpp"
 #include "exit_codes.hpp"
 #include "export_command.hpp"
+#include "output_file.hpp"
 #include "render_command.hpp"
 #include "report_command.hpp"
 #include "simulate_command.hpp"
 #include "verify_command.hpp"
 #include "version.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+// Whether the command's stdout is text for a person (escaped for the
+// terminal), not a document for a program (JSON, Lulu, Promela).
+bool human_stdout(const CLI::App* check_cmd, const xpmc::cli::CheckOptions& check, const CLI::App* simulate_cmd,
+                  const xpmc::cli::SimulateOptions& simulate, const CLI::App* verify_cmd,
+                  const xpmc::cli::VerifyOptions& verify, const CLI::App* diff_cmd, const xpmc::cli::DiffOptions& diff,
+                  const CLI::App* export_cmd, const xpmc::cli::ExportOptions& export_options,
+                  const CLI::App* render_cmd, const xpmc::cli::RenderOptions& render, const CLI::App* report_cmd,
+                  const xpmc::cli::ReportOptions& report) {
+  if (check_cmd->parsed()) return !check.json && !check.print && !check.expand;
+  if (simulate_cmd->parsed()) return !simulate.json;
+  if (verify_cmd->parsed()) return !verify.json;
+  if (diff_cmd->parsed()) return !diff.json;
+  if (export_cmd->parsed()) {
+    if (export_options.format == "firmware") return !export_options.firmware.json;
+    return !export_options.promela.json && !export_options.promela.output.empty();  // else the model itself
+  }
+  if (render_cmd->parsed()) return !render.json;
+  if (report_cmd->parsed()) return !report.json;
+  return true;
+}
+
+int run(int argc, char** argv, std::ostream& out, std::ostream& err, xpmc::cli::DescriptorBuffer& out_buffer) {
   CLI::App app{"xpmc: verifier of P colony / XP colony robot controllers written in Lulu"};
   app.set_version_flag("--version", std::string("xpmc ") + xpmc::cli::kXpmcVersion);
   app.require_subcommand(1);
@@ -36,21 +62,46 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return app.exit(e, out, err);
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return app.exit(e, out, err);
   } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
+    return app.exit(e, out, err);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    app.exit(e, out, err);
     return xpmc::cli::kExitBadInput;
   }
-  if (check_cmd->parsed()) return xpmc::cli::run_check(check, std::cout, std::cerr);
-  if (simulate_cmd->parsed()) return xpmc::cli::run_simulate(simulate, std::cout, std::cerr);
-  if (verify_cmd->parsed()) return xpmc::cli::run_verify(verify, std::cout, std::cerr);
-  if (diff_cmd->parsed()) return xpmc::cli::run_diff(diff, std::cout, std::cerr);
-  if (export_cmd->parsed()) return xpmc::cli::run_export(export_options, std::cout, std::cerr);
-  if (render_cmd->parsed()) return xpmc::cli::run_render(render, std::cout, std::cerr);
-  if (report_cmd->parsed()) return xpmc::cli::run_report(report, std::cout, std::cerr);
+  out_buffer.set_escape(human_stdout(check_cmd, check, simulate_cmd, simulate, verify_cmd, verify, diff_cmd, diff,
+                                      export_cmd, export_options, render_cmd, render, report_cmd, report));
+  if (check_cmd->parsed()) return xpmc::cli::run_check(check, out, err);
+  if (simulate_cmd->parsed()) return xpmc::cli::run_simulate(simulate, out, err);
+  if (verify_cmd->parsed()) return xpmc::cli::run_verify(verify, out, err);
+  if (diff_cmd->parsed()) return xpmc::cli::run_diff(diff, out, err);
+  if (export_cmd->parsed()) return xpmc::cli::run_export(export_options, out, err);
+  if (render_cmd->parsed()) return xpmc::cli::run_render(render, out, err);
+  if (report_cmd->parsed()) return xpmc::cli::run_report(report, out, err);
   return xpmc::cli::kExitBadInput;
+}
+
+}  // namespace
+
+// The commands write to stdout and stderr through DescriptorBuffers
+// (output_file.hpp): stderr always escaped for the terminal, stdout when it
+// is text for a person; a failed write or close of stdout is an error
+// (exit 2), whatever the command found.
+int main(int argc, char** argv) {
+  xpmc::cli::reserve_standard_descriptors();
+  xpmc::cli::DescriptorBuffer out_buffer(STDOUT_FILENO, isatty(STDOUT_FILENO) == 1);
+  xpmc::cli::DescriptorBuffer err_buffer(STDERR_FILENO, true);
+  err_buffer.set_escape(true);
+  std::ostream out(&out_buffer), err(&err_buffer);
+  err.setf(std::ios::unitbuf);
+  int code = run(argc, argv, out, err, out_buffer);
+  out.flush();
+  if (const std::string failed = out_buffer.finish(); !failed.empty()) {
+    err << "xpmc: error: cannot write the output to stdout: " << failed << "\n";
+    code = xpmc::cli::kExitBadInput;
+  }
+  err.flush();
+  return code;
 }

@@ -10,6 +10,7 @@
 
 #include "controller_input.hpp"
 #include "exit_codes.hpp"
+#include "output_file.hpp"
 #include "robot_trace.hpp"
 #include "xpmc/explorer/colony_system.hpp"
 #include "xpmc/explorer/robot_system.hpp"
@@ -84,6 +85,7 @@ std::optional<std::vector<std::string>> trace_texts(const std::string& path, std
     err << fmt::format("xpmc: error: cannot read the trace '{}'\n", path);
     return std::nullopt;
   }
+  model::InputLog::note(path);
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(f);
@@ -247,6 +249,7 @@ int draw_lts_view(const RenderOptions& options, const ControllerInput& controlle
 }  // namespace
 
 int run_render(const RenderOptions& options, std::ostream& out, std::ostream& err) {
+  const model::InputLog inputs;
   const auto format = reports::format_of_path(options.output);
   if (!format) {
     err << fmt::format("xpmc: error: '{}': the picture's name must end in .svg, .png, .pdf or .dot\n",
@@ -454,18 +457,15 @@ int run_render(const RenderOptions& options, std::ostream& out, std::ostream& er
     err << fmt::format("xpmc: error: {}\n", e.what());
     return kExitBadInput;
   }
-  std::ofstream f(options.output, std::ios::binary);
-  f << bytes;
-  f.close();
-  if (!f) {
-    err << fmt::format("xpmc: error: cannot write '{}'\n", options.output);
+  if (const std::string failed = write_file(options.output, bytes); !failed.empty()) {
+    err << fmt::format("xpmc: error: {}\n", failed);
     return kExitBadInput;
   }
   summary["nodes"] = drawing.nodes.size();
   summary["edges"] = drawing.edges.size();
   summary["bytes"] = bytes.size();
   if (options.json) {
-    out << summary.dump(2) << "\n";
+    out << json_document(summary);
   } else {
     out << fmt::format("render {}: {} view, {} nodes and {} edges, written to {} ({} bytes)\n", options.file,
                        options.view, drawing.nodes.size(), drawing.edges.size(), options.output, bytes.size());

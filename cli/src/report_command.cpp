@@ -5,7 +5,6 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <ostream>
 #include <sstream>
 
@@ -16,6 +15,7 @@
 #include "controller_input.hpp"
 #include "diff_command.hpp"
 #include "exit_codes.hpp"
+#include "output_file.hpp"
 #include "report_spec.hpp"
 #include "verify_command.hpp"
 #include "xpmc/model/load.hpp"
@@ -76,39 +76,17 @@ std::optional<nlohmann::json> document_of(const Options& options, Run run, int& 
   }
 }
 
-// Writes `bytes` to `path` through a temporary file beside it, so that a
-// failure never leaves half a page (nor destroys the previous one).
-bool write_atomically(const std::string& path, const std::string& bytes, std::ostream& err) {
-  const std::filesystem::path target(path);
-  std::filesystem::path temp = target;
-  temp += ".partial";
-  {
-    std::ofstream f(temp, std::ios::binary);
-    f << bytes;
-    f.close();
-    if (!f) {
-      err << fmt::format("xpmc: error: cannot write '{}'\n", path);
-      std::error_code ec;
-      std::filesystem::remove(temp, ec);
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    err << fmt::format("xpmc: error: cannot write '{}': {}\n", path, ec.message());
-    std::filesystem::remove(temp, ec);
-    return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 int run_report(const ReportOptions& options, std::ostream& out, std::ostream& err) {
+  const model::InputLog inputs;
   const std::string extension = std::filesystem::path(options.output).extension().string();
   if (extension != ".html" && extension != ".htm") {
     err << fmt::format("xpmc: error: '{}': the report's name must end in .html\n", options.output);
+    return kExitBadInput;
+  }
+  if (!options.verify_json.empty() && same_output(options.output, options.verify_json)) {
+    err << fmt::format("xpmc: error: the page and --verify-json are both '{}'\n", options.output);
     return kExitBadInput;
   }
   std::string read_error;
@@ -235,9 +213,23 @@ int run_report(const ReportOptions& options, std::ostream& out, std::ostream& er
     err << fmt::format("xpmc: internal error: the report cannot be made: {}\n", e.what());
     return kExitInternal;
   }
-  if (!write_atomically(options.output, page, err)) return kExitBadInput;
-  if (!options.verify_json.empty() && !write_atomically(options.verify_json, input.verify.dump(2) + "\n", err)) {
+  // Both outputs are checked against the inputs before either is written.
+  for (const std::string& path : {options.output, options.verify_json}) {
+    if (path.empty()) continue;
+    if (auto input = input_at(path)) {
+      err << fmt::format("xpmc: error: refusing to write '{}': it is the same file as the input '{}'\n", path, *input);
+      return kExitBadInput;
+    }
+  }
+  if (const std::string failed = write_file(options.output, page); !failed.empty()) {
+    err << fmt::format("xpmc: error: {}\n", failed);
     return kExitBadInput;
+  }
+  if (!options.verify_json.empty()) {
+    if (const std::string failed = write_file(options.verify_json, json_document(input.verify)); !failed.empty()) {
+      err << fmt::format("xpmc: error: {}\n", failed);
+      return kExitBadInput;
+    }
   }
 
   // What was written.
@@ -269,7 +261,7 @@ int run_report(const ReportOptions& options, std::ostream& out, std::ostream& er
       }
     }
     j["compare"] = input.diff ? nlohmann::json{{"controller", spec->compare}, {"verdicts", eq}} : nlohmann::json(nullptr);
-    out << j.dump(2) << "\n";
+    out << json_document(j);
   } else {
     out << fmt::format("report {}: {} propert{}: {} hold, {} violated, {} inconclusive\n", spec->model,
                        holds + violated + open, holds + violated + open == 1 ? "y" : "ies", holds, violated, open);

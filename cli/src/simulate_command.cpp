@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "exit_codes.hpp"
+#include "output_file.hpp"
 #include "robot_trace.hpp"
 #include "trace_format.hpp"
 #include "xpmc/model/printer.hpp"
@@ -203,7 +204,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
                           {"result", result},
                           {"final", m.to_text(current)}};
     if (result == "error") doc["error"] = error_doc;
-    out << doc.dump(2) << "\n";
+    out << json_document(doc);
   } else if (result == "halted") {
     out << fmt::format("halted after {} step{}: no agent can act\n", step, step == 1 ? "" : "s");
   } else if (result == "error") {

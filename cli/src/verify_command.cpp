@@ -7,7 +7,7 @@
 #include <cctype>
 #include <csignal>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <ostream>
 
 #include <fmt/format.h>
@@ -15,6 +15,7 @@
 
 #include "controller_input.hpp"
 #include "exit_codes.hpp"
+#include "output_file.hpp"
 #include "robot_trace.hpp"
 #include "trace_format.hpp"
 #include "xpmc/explorer/check.hpp"
@@ -175,6 +176,18 @@ std::string file_stem(const std::string& text) {
   }
   while (!out.empty() && out.back() == '_') out.pop_back();
   return out.empty() ? "property" : out;
+}
+
+// What --trace-dir may hold before it is replaced: trace files as
+// write_trace names them ("03-no_error.json").
+bool trace_dir_entry(std::string_view entry) {
+  std::size_t i = 0;
+  while (i < entry.size() && std::isdigit(static_cast<unsigned char>(entry[i]))) ++i;
+  if (i < 2 || i >= entry.size() || entry[i] != '-' || !entry.ends_with(".json")) return false;
+  const std::string_view stem = entry.substr(i + 1, entry.size() - i - 1 - 5);
+  return !stem.empty() && std::all_of(stem.begin(), stem.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
 }
 
 // A trace the SMT engine found (already replayed through model::Stepper)
@@ -353,6 +366,7 @@ bool read_directives(std::string& text, const std::string& file, const Context& 
 }  // namespace
 
 int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& err) {
+  const model::InputLog inputs;
   const auto mode = model::parse_mode(options.mode);
   if (!mode) {
     err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
@@ -530,25 +544,21 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   bool internal = false;  // an engine's internal error, or the engines disagree
 
   std::size_t violated = 0, inconclusive = 0, holds = 0;
+  // The traces of --trace-dir, written as one directory at the end.
   std::size_t trace_number = 0;
-  std::error_code fs_error;
-  if (!options.trace_dir.empty()) std::filesystem::create_directories(options.trace_dir, fs_error);
-  if (fs_error) {
-    err << fmt::format("xpmc: error: cannot create '{}': {}\n", options.trace_dir, fs_error.message());
-    return kExitBadInput;
+  std::vector<OutputFile> trace_files;
+  if (!options.trace_dir.empty()) {
+    if (const std::string refused = check_directory(options.trace_dir, trace_dir_entry); !refused.empty()) {
+      err << fmt::format("xpmc: error: --trace-dir: {}\n", refused);
+      return kExitBadInput;
+    }
   }
   auto write_trace = [&](const nlohmann::json& doc, const std::string& label) -> std::string {
     if (options.trace_dir.empty()) return {};
     ++trace_number;
-    const auto path = std::filesystem::path(options.trace_dir) / fmt::format("{:02}-{}.json", trace_number,
-                                                                               file_stem(label));
-    std::ofstream f(path);
-    f << doc.dump(2) << "\n";
-    if (!f) {
-      err << fmt::format("xpmc: error: cannot write '{}'\n", path.string());
-      return {};
-    }
-    return path.string();
+    const std::string name = fmt::format("{:02}-{}.json", trace_number, file_stem(label));
+    trace_files.push_back({name, json_document(doc)});
+    return (std::filesystem::path(options.trace_dir) / name).string();
   };
 
   nlohmann::json json_runs = nlohmann::json::array();
@@ -754,12 +764,14 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       const auto& sw = swarm_system->swarm();
       out << fmt::format("\nswarm: {} robots ({} followers), {} links, under profile {}, scenario \"{}\"; one step "
                          "per tick of the swarm",
-                         sw.robot_count(), sw.follower_count(), sw.scenario().links.size(), setup->profile.name,
-                         setup->scenario.name);
+                         sw.robot_count(), sw.follower_count(), sw.scenario().links.size(),
+                         model::escape::terminal(setup->profile.name), model::escape::terminal(setup->scenario.name));
     } else if (robot) {
-      out << fmt::format("\nrobot: its control loop under profile {}, {}; one step per tick", setup->profile.name,
-                         run.context.scenario.empty() ? std::string("free inputs")
-                                                      : fmt::format("scenario \"{}\"", setup->scenario.name));
+      out << fmt::format("\nrobot: its control loop under profile {}, {}; one step per tick",
+                         model::escape::terminal(setup->profile.name),
+                         run.context.scenario.empty()
+                             ? std::string("free inputs")
+                             : fmt::format("scenario \"{}\"", model::escape::terminal(setup->scenario.name)));
     }
     out << fmt::format("\nsmt: encoded {} to depth {}, {} solver calls in {:.3f} s\n", encoded_what,
                        smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
@@ -995,9 +1007,10 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   if (robot) {
     const auto delivery = setup->scenario.delivery.value_or(setup->profile.delivery);
     out << fmt::format("\nrobot: its control loop under profile {} ({} delivery), {}; one transition per tick",
-                       setup->profile.name, kilobot::to_string(delivery),
-                       run.context.scenario.empty() ? std::string("free inputs")
-                                                    : fmt::format("scenario \"{}\"", setup->scenario.name));
+                       model::escape::terminal(setup->profile.name), kilobot::to_string(delivery),
+                       run.context.scenario.empty()
+                           ? std::string("free inputs")
+                           : fmt::format("scenario \"{}\"", model::escape::terminal(setup->scenario.name)));
     if (swarm_system) {
       const auto& sw = swarm_system->swarm();
       out << fmt::format("\nswarm: {} robots ({} followers running the {}), {} links, messages heard {}",
@@ -1071,6 +1084,15 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   }
   }  // runs
 
+  if (!options.trace_dir.empty()) {
+    std::string warning;
+    if (const std::string failed = write_directory(options.trace_dir, trace_files, trace_dir_entry, &warning);
+        !failed.empty()) {
+      err << fmt::format("xpmc: error: --trace-dir: {}\n", failed);
+      return kExitBadInput;
+    }
+    if (!warning.empty()) err << fmt::format("xpmc: warning: {}\n", warning);
+  }
   const std::string overall = violated ? "violated" : inconclusive ? "inconclusive" : "holds";
   const int code = internal ? kExitInternal : violated ? kExitViolated : inconclusive ? kExitInconclusive : kExitHolds;
   if (options.json) {
@@ -1091,7 +1113,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     doc["runs"] = std::move(json_runs);
     doc["properties"] = std::move(json_properties);
     doc["result"] = overall;
-    out << doc.dump(2) << "\n";
+    out << json_document(doc);
     return code;
   }
   out << fmt::format("\n{}: {} hold, {} violated, {} inconclusive\n", overall, holds, violated, inconclusive);
