@@ -4,11 +4,10 @@
 // property does not hold unless --unverified, then writes the C99 tables,
 // the runtime, the Kilobot glue and a Makefile, all stamped with the
 // model's hash and the verdicts (docs/firmware.md).
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
+#include <algorithm>
 #include <ostream>
 #include <sstream>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -16,6 +15,7 @@
 #include "controller_input.hpp"
 #include "exit_codes.hpp"
 #include "export_command.hpp"
+#include "output_file.hpp"
 #include "verify_command.hpp"
 #include "version.hpp"
 #include "xpmc/fsm_export/firmware.hpp"
@@ -24,42 +24,25 @@ namespace xpmc::cli {
 
 namespace {
 
-namespace fs = std::filesystem;
-
 // The property every export checks: the runtime's counts are uint8_t, and
 // each count stays at most 254 after a tick, so that the copy a message
 // brings into in_global_env before the next step still fits (255 would be
 // exact for the other environments; one bound serves them all).
 constexpr const char* kCountProperty = "firmware_counts_fit: counts_fit(254)";
 
-// Writes `text` to `path` through a temporary file beside it.
-bool write_file(const fs::path& path, const std::string& text, std::ostream& err) {
-  fs::path temp = path;
-  temp += ".partial";
-  {
-    std::ofstream f(temp, std::ios::binary);
-    f << text;
-    f.close();
-    if (!f) {
-      err << fmt::format("xpmc: error: cannot write '{}'\n", path.string());
-      std::error_code ec;
-      fs::remove(temp, ec);
-      return false;
-    }
-  }
-  std::error_code ec;
-  fs::rename(temp, path, ec);
-  if (ec) {
-    err << fmt::format("xpmc: error: cannot write '{}': {}\n", path.string(), ec.message());
-    fs::remove(temp, ec);
-    return false;
-  }
-  return true;
+// What an export directory may hold before it is replaced: the files an
+// export writes, and what the Makefile builds from them.
+bool replaceable(std::string_view entry, const std::vector<fsm_export::FirmwareFile>& files) {
+  if (entry == "kilolib/" || entry == "xpmc.hex") return true;
+  if (entry.ends_with(".elf") && entry.find('/') == std::string_view::npos) return true;  // make, make size
+  if (entry.ends_with(".o") && entry.find('/') == std::string_view::npos) return true;
+  return std::any_of(files.begin(), files.end(), [&](const auto& f) { return f.name == entry; });
 }
 
 }  // namespace
 
 int run_export_firmware(const ExportFirmwareOptions& options, std::ostream& out, std::ostream& err) {
+  const model::InputLog inputs;
   if (options.property_files.empty() && !options.unverified) {
     err << "xpmc: error: export firmware verifies first: give the properties with --props FILE (or export "
            "unchecked with --unverified)\n";
@@ -152,18 +135,20 @@ int run_export_firmware(const ExportFirmwareOptions& options, std::ostream& out,
     files.push_back({f.name == "kilolib.h" ? "kilolib/kilolib.h" : f.name, f.text});
   }
   files.push_back({"Makefile", fsm_export::firmware_makefile(options.file)});
-  const fs::path dir(options.output);
-  std::error_code ec;
-  fs::create_directories(dir / "kilolib", ec);
-  if (ec) {
-    err << fmt::format("xpmc: error: cannot create '{}': {}\n", (dir / "kilolib").string(), ec.message());
-    return kExitBadInput;
-  }
+  std::vector<OutputFile> outputs;
   nlohmann::json written = nlohmann::json::array();
   for (const auto& f : files) {
-    if (!write_file(dir / f.name, f.text, err)) return kExitBadInput;
+    outputs.push_back({f.name, f.text});
     written.push_back({{"name", f.name}, {"bytes", f.text.size()}});
   }
+  std::string warning;
+  if (const std::string failed = write_directory(
+          options.output, outputs, [&files](std::string_view entry) { return replaceable(entry, files); }, &warning);
+      !failed.empty()) {
+    err << fmt::format("xpmc: error: {}\n", failed);
+    return kExitBadInput;
+  }
+  if (!warning.empty()) err << fmt::format("xpmc: warning: {}\n", warning);
 
   const fsm_export::FirmwareLayout layout = fsm_export::firmware_layout(m, loop.get());
   const std::size_t config_bytes = m.agents().size() + layout.cells.size() + m.colonies().size() + 1;
@@ -198,7 +183,7 @@ int run_export_firmware(const ExportFirmwareOptions& options, std::ostream& out,
           {"sendable", layout.sendable.size()},
           {"answerable", loop->answerables().size()},
           {"configuration_bytes", config_bytes}}}};
-    out << doc.dump(2) << "\n";
+    out << json_document(doc);
     return verified;
   }
   out << fmt::format("wrote {}: firmware of {} ({} objects, {} rules; a configuration is {} bytes)\n",
