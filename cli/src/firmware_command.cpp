@@ -80,6 +80,7 @@ int run_export_firmware(const ExportFirmwareOptions& options, std::ostream& out,
   }
   int verified = kExitHolds;
   nlohmann::json verification = nullptr;
+  std::ostringstream verify_text;  // the verification as verify prints it
   if (!options.property_files.empty()) {
     VerifyOptions v;
     v.file = options.file;
@@ -95,6 +96,7 @@ int run_export_firmware(const ExportFirmwareOptions& options, std::ostream& out,
     v.no_progress = !options.progress;
     v.progress_given = options.progress;
     std::ostringstream json;
+    v.text_copy = &verify_text;
     verified = run_verify(v, json, err);
     if (verified == kExitBadInput || verified == kExitInternal) return verified;
     try {
@@ -118,6 +120,45 @@ int run_export_firmware(const ExportFirmwareOptions& options, std::ostream& out,
     }
   }
   stamp.verified = verified == kExitHolds && !options.property_files.empty();
+  const fsm_export::FirmwareLayout layout = fsm_export::firmware_layout(m, loop.get());
+  const std::size_t config_bytes = m.agents().size() + layout.cells.size() + m.colonies().size() + 1;
+  // The xpmc-firmware document: what was verified, and what was written
+  // (nothing when the export was refused; the verification then comes whole).
+  auto document = [&](nlohmann::json written, bool exported) {
+    nlohmann::json props = nlohmann::json::array();
+    for (const auto& v : stamp.properties) props.push_back({{"name", v.name}, {"verdict", v.verdict}, {"run", v.run}});
+    nlohmann::json doc = {
+        {"format", "xpmc-firmware"},
+        {"version", 1},
+        {"file", options.file},
+        {"mode", "lulu"},
+        {"expansion",
+         {{"robots", runnable.expansion.robots},
+          {"id", runnable.expansion.own_id},
+          {"wildcards", std::string(model::to_string(runnable.expansion.flavour))},
+          {"used", runnable.uses_wildcards}}},
+        {"profile", options.profile.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.profile)},
+        {"verified", stamp.verified},
+        {"result", verified == kExitHolds ? "holds" : verified == kExitViolated ? "violated" : "inconclusive"},
+        {"exported", exported},
+        {"model_hash", fmt::format("{:016x}", stamp.model_hash)},
+        {"xpmc_version", kXpmcVersion},
+        {"properties", std::move(props)},
+        {"output", options.output},
+        {"files", std::move(written)},
+        {"tables",
+         {{"objects", m.objects().size()},
+          {"agents", m.agents().size()},
+          {"rules", m.rules().size()},
+          {"slots", layout.slots},
+          {"cells", layout.cells.size()},
+          {"receivable", layout.receivable.size()},
+          {"sendable", layout.sendable.size()},
+          {"answerable", loop->answerables().size()},
+          {"configuration_bytes", config_bytes}}}};
+    if (!exported) doc["verification"] = verification;
+    return doc;
+  };
   if (!stamp.verified && !options.unverified) {
     std::string failing;
     for (const auto& v : stamp.properties) {
@@ -126,6 +167,12 @@ int run_export_firmware(const ExportFirmwareOptions& options, std::ostream& out,
     err << fmt::format("xpmc: error: {} not exported: not every property holds{}\n"
                        "  (--unverified exports anyway and stamps the files as unverified)\n",
                        options.file, failing);
+    // what verify found, as verify shows it: the runs, the verdicts and the counterexamples
+    if (options.json) {
+      out << json_document(document(nlohmann::json::array(), false));
+    } else {
+      out << verify_text.str();
+    }
     return verified;
   }
 
@@ -150,40 +197,8 @@ int run_export_firmware(const ExportFirmwareOptions& options, std::ostream& out,
   }
   if (!warning.empty()) err << fmt::format("xpmc: warning: {}\n", warning);
 
-  const fsm_export::FirmwareLayout layout = fsm_export::firmware_layout(m, loop.get());
-  const std::size_t config_bytes = m.agents().size() + layout.cells.size() + m.colonies().size() + 1;
   if (options.json) {
-    nlohmann::json props = nlohmann::json::array();
-    for (const auto& v : stamp.properties) props.push_back({{"name", v.name}, {"verdict", v.verdict}, {"run", v.run}});
-    nlohmann::json doc = {
-        {"format", "xpmc-firmware"},
-        {"version", 1},
-        {"file", options.file},
-        {"mode", "lulu"},
-        {"expansion",
-         {{"robots", runnable.expansion.robots},
-          {"id", runnable.expansion.own_id},
-          {"wildcards", std::string(model::to_string(runnable.expansion.flavour))},
-          {"used", runnable.uses_wildcards}}},
-        {"profile", options.profile.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.profile)},
-        {"verified", stamp.verified},
-        {"result", verified == kExitHolds ? "holds" : verified == kExitViolated ? "violated" : "inconclusive"},
-        {"model_hash", fmt::format("{:016x}", stamp.model_hash)},
-        {"xpmc_version", kXpmcVersion},
-        {"properties", std::move(props)},
-        {"output", options.output},
-        {"files", std::move(written)},
-        {"tables",
-         {{"objects", m.objects().size()},
-          {"agents", m.agents().size()},
-          {"rules", m.rules().size()},
-          {"slots", layout.slots},
-          {"cells", layout.cells.size()},
-          {"receivable", layout.receivable.size()},
-          {"sendable", layout.sendable.size()},
-          {"answerable", loop->answerables().size()},
-          {"configuration_bytes", config_bytes}}}};
-    out << json_document(doc);
+    out << json_document(document(std::move(written), true));
     return verified;
   }
   out << fmt::format("wrote {}: firmware of {} ({} objects, {} rules; a configuration is {} bytes)\n",

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "exit_codes.hpp"
+#include "output_file.hpp"
 
 namespace xpmc::cli {
 
@@ -85,9 +86,7 @@ int run_with_json_errors(bool json, std::string_view format, int version,
   both.flush();
   const std::string document = held.str();
   if (code == kExitBadInput && document.find_first_not_of(" \t\r\n") == std::string::npos) {
-    out << error_document(format, version, diagnostics_of(copy.str()))
-               .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
-        << "\n";
+    out << json_document(error_document(format, version, diagnostics_of(copy.str())));
   } else {
     out << document;
   }

@@ -2,6 +2,10 @@
 #include <unistd.h>
 
 #include <iostream>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
@@ -9,6 +13,7 @@
 #include "diff_command.hpp"
 #include "exit_codes.hpp"
 #include "export_command.hpp"
+#include "json_errors.hpp"
 #include "output_file.hpp"
 #include "render_command.hpp"
 #include "report_command.hpp"
@@ -17,6 +22,19 @@
 #include "version.hpp"
 
 namespace {
+
+// The document and version a command's --json writes ("export firmware",
+// "verify", ...), for an error found before the command runs.
+std::optional<std::pair<const char*, int>> json_format(const std::string& command) {
+  if (command == "simulate") return std::pair{"xpmc-trace", 1};
+  if (command == "verify") return std::pair{"xpmc-verify", 2};
+  if (command == "diff") return std::pair{"xpmc-diff", 1};
+  if (command == "export firmware") return std::pair{"xpmc-firmware", 1};
+  if (command == "export promela") return std::pair{"xpmc-export", 1};
+  if (command == "render") return std::pair{"xpmc-render", 1};
+  if (command == "report") return std::pair{"xpmc-report", 1};
+  return std::nullopt;
+}
 
 // Whether the command's stdout is text for a person (escaped for the
 // terminal), not a document for a program (JSON, Lulu, Promela).
@@ -69,17 +87,54 @@ int run(int argc, char** argv, std::ostream& out, std::ostream& err, xpmc::cli::
     return app.exit(e, out, err);
   } catch (const CLI::ParseError& e) {
     app.exit(e, out, err);
+    // a --json run writes a document also when its command line is wrong
+    std::string command = argc > 1 ? argv[1] : "";
+    if (command == "export" && argc > 2) command += std::string(" ") + argv[2];
+    for (int i = 1; i < argc; ++i) {
+      if (std::string_view(argv[i]) != "--json") continue;
+      if (const auto f = json_format(command)) {
+        out << xpmc::cli::json_document(xpmc::cli::error_document(
+            f->first, f->second,
+            nlohmann::json::array({{{"severity", "error"}, {"message", e.what()}, {"file", nullptr}, {"line", nullptr},
+                                    {"column", nullptr}}})));
+      }
+      break;
+    }
     return xpmc::cli::kExitBadInput;
   }
   out_buffer.set_escape(human_stdout(check_cmd, check, simulate_cmd, simulate, verify_cmd, verify, diff_cmd, diff,
                                       export_cmd, export_options, render_cmd, render, report_cmd, report));
-  if (check_cmd->parsed()) return xpmc::cli::run_check(check, out, err);
-  if (simulate_cmd->parsed()) return xpmc::cli::run_simulate(simulate, out, err);
-  if (verify_cmd->parsed()) return xpmc::cli::run_verify(verify, out, err);
-  if (diff_cmd->parsed()) return xpmc::cli::run_diff(diff, out, err);
-  if (export_cmd->parsed()) return xpmc::cli::run_export(export_options, out, err);
-  if (render_cmd->parsed()) return xpmc::cli::run_render(render, out, err);
-  if (report_cmd->parsed()) return xpmc::cli::run_report(report, out, err);
+  // Every --json run writes one document: on bad input, the error document
+  // of its format (json_errors.hpp).
+  using xpmc::cli::run_with_json_errors;
+  if (check_cmd->parsed()) return xpmc::cli::run_check(check, out, err);  // its own document says "error"
+  if (simulate_cmd->parsed()) {
+    return run_with_json_errors(simulate.json, "xpmc-trace", 1,
+                                [&](auto& o, auto& e) { return xpmc::cli::run_simulate(simulate, o, e); }, out, err);
+  }
+  if (verify_cmd->parsed()) {
+    return run_with_json_errors(verify.json, "xpmc-verify", 2,
+                                [&](auto& o, auto& e) { return xpmc::cli::run_verify(verify, o, e); }, out, err);
+  }
+  if (diff_cmd->parsed()) {
+    return run_with_json_errors(diff.json, "xpmc-diff", 1,
+                                [&](auto& o, auto& e) { return xpmc::cli::run_diff(diff, o, e); }, out, err);
+  }
+  if (export_cmd->parsed()) {
+    const bool firmware = export_options.format == "firmware";
+    return run_with_json_errors(firmware ? export_options.firmware.json : export_options.promela.json,
+                                firmware ? "xpmc-firmware" : "xpmc-export", 1,
+                                [&](auto& o, auto& e) { return xpmc::cli::run_export(export_options, o, e); }, out,
+                                err);
+  }
+  if (render_cmd->parsed()) {
+    return run_with_json_errors(render.json, "xpmc-render", 1,
+                                [&](auto& o, auto& e) { return xpmc::cli::run_render(render, o, e); }, out, err);
+  }
+  if (report_cmd->parsed()) {
+    return run_with_json_errors(report.json, "xpmc-report", 1,
+                                [&](auto& o, auto& e) { return xpmc::cli::run_report(report, o, e); }, out, err);
+  }
   return xpmc::cli::kExitBadInput;
 }
 

@@ -314,8 +314,14 @@ bool read_directives(std::string& text, const std::string& file, const Context& 
 
 }  // namespace
 
-int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& err) {
+int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::ostream& err) {
   const model::InputLog inputs;
+  // With --json the document goes to stdout; the text report goes to
+  // stdout without it, or to text_copy beside the document.
+  std::ostringstream no_text;
+  const bool text = !options.json || options.text_copy != nullptr;
+  std::ostream& out = !options.json ? stdout_stream : options.text_copy ? *options.text_copy : no_text;
+  bool text_pass = false;  // in the text part of a run that writes both: traces are already written
   const auto mode = model::parse_mode(options.mode);
   if (!mode) {
     err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
@@ -503,7 +509,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     }
   }
   auto write_trace = [&](const nlohmann::json& doc, const std::string& label) -> std::string {
-    if (options.trace_dir.empty()) return {};
+    if (options.trace_dir.empty() || (options.json && text_pass)) return {};
     ++trace_number;
     const std::string name = fmt::format("{:02}-{}.json", trace_number, file_stem(label));
     trace_files.push_back({name, json_document(doc)});
@@ -512,7 +518,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
 
   nlohmann::json json_runs = nlohmann::json::array();
   nlohmann::json json_properties = nlohmann::json::array();
-  if (!options.json) {
+  if (text) {
     if (options.engine == "smt") {
       out << fmt::format("verify {}: mode {}, engine smt ({})", options.file, options.mode, smt_settings(options));
     } else {
@@ -530,6 +536,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   }
   for (std::size_t run_index = 0; run_index < runs.size(); ++run_index) {
     Run& run = runs[run_index];
+    text_pass = false;
     ex::TransitionSystem& system = *run.system;
     ex::RobotSystem* robot_system = run.robot_system;
     ex::SwarmSystem* swarm_system = run.swarm_system;
@@ -700,8 +707,9 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       }
       doc["properties"] = std::move(pj);
       json_runs.push_back(std::move(doc));
-      continue;
+      if (!text) continue;
     }
+    text_pass = true;
     print_run_heading();
     if (swarm_system) {
       const auto& sw = swarm_system->swarm();
@@ -943,9 +951,10 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       doc["smt"] = run.smt_skipped.empty() ? smt_summary_json() : nlohmann::json{{"skipped", run.smt_skipped}};
     }
     json_runs.push_back(std::move(doc));
-    continue;
+    if (!text) continue;
   }
 
+  text_pass = true;
   print_run_heading();
   if (robot) {
     const auto delivery = setup->scenario.delivery.value_or(setup->profile.delivery);
@@ -1075,8 +1084,8 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     doc["runs"] = std::move(json_runs);
     doc["properties"] = std::move(json_properties);
     doc["result"] = overall;
-    out << json_document(doc);
-    return code;
+    stdout_stream << json_document(doc);
+    if (!text) return code;
   }
   out << fmt::format("\n{}: {} hold, {} violated, {} inconclusive\n", overall, holds, violated, inconclusive);
   if (internal) out << "INTERNAL ERROR: the engines disagree (see above)\n";

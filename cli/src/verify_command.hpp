@@ -40,6 +40,9 @@ struct VerifyOptions {
   bool induction = false;                   // SMT: k-induction
   std::string theory = "int";               // SMT: int or bv
   double query_time_limit = 0;              // SMT: seconds per property; 0: none
+  /// With json: the text report is written here too (export firmware
+  /// prints it when it refuses); its traces are those of the document.
+  std::ostream* text_copy = nullptr;
 };
 
 CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options);

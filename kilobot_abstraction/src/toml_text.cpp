@@ -91,13 +91,14 @@ class Scanner {
     advance(triple ? 3 : 1);
     while (i_ < t_.size()) {
       const char c = t_[i_];
-      if (quote == '"' && c == '\\') {
-        advance(i_ + 1 < t_.size() ? 2 : 1);
-        continue;
+      if (quote == '"' && c == '\\') {  // an escape: the quote or backslash after it is no end
+        advance(1);
+        if (i_ < t_.size() && (t_[i_] == '"' || t_[i_] == '\\')) advance(1);
+        continue;  // any other character is looked at as itself
       }
       if (!triple && c == '\n') return;  // an unterminated string: the parser says so
       if (risky_code_point()) {
-        return fail(fmt::format("U+{:04X} in a string: toml++ 3.3 cannot read U+00A1 to U+0499 safely; write it "
+        return fail(fmt::format("U+{:04X} in a string: the TOML parser (toml++ 3.3) cannot read it safely; write it "
                                 "as \\u{:04X} in a \"...\" string",
                                 code_point(), code_point()));
       }
@@ -123,12 +124,14 @@ class Scanner {
     return 0xFFFD;
   }
   // toml++ 3.3.0's is_non_ascii_horizontal_whitespace reaches unreachable
-  // code for U+00A1..U+0499, and its look-ahead can reach a string's
-  // characters too.
+  // code for these code points (its table has holes there), and it asks
+  // about a string's characters too (a multi-line string's line-ending
+  // backslash skips whitespace).
   bool risky_code_point() const {
     if (static_cast<unsigned char>(t_[i_]) < 0x80) return false;
     const std::uint32_t c = code_point();
-    return c >= 0xA1 && c <= 0x499;
+    return (c >= 0xA1 && c <= 0x499) || (c >= 0x2C5E && c <= 0x2FFF) || (c >= 0x3001 && c <= 0x3057) ||
+           (c >= 0xFB26 && c <= 0xFEFE);
   }
 
   void advance(std::size_t n) {

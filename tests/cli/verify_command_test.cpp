@@ -12,6 +12,7 @@
 
 #include "corpus.hpp"
 #include "diff_command.hpp"
+#include "json_errors.hpp"
 #include "export_command.hpp"
 #include "render_command.hpp"
 #include "exit_codes.hpp"
@@ -251,6 +252,46 @@ TEST(Verify, MemorySizes) {
   EXPECT_FALSE(xpmc::cli::parse_memory_size("12X"));
   EXPECT_FALSE(xpmc::cli::parse_memory_size("-5M"));
   EXPECT_FALSE(xpmc::cli::parse_memory_size("99999999999999999999G"));
+}
+
+// Issue 20, item 16: every --json run writes a JSON document, also when it
+// stops on bad input: the error document of its format, with the located
+// diagnostics it printed on stderr.
+TEST(Hardening, Item16_AJsonRunWritesAnErrorDocumentOnBadInput) {
+  xpmc::cli::VerifyOptions o;
+  o.file = XPMC_SOURCE_DIR "/examples/light_follower.lulu";
+  o.properties = {"invariant nosuch[x] == 0"};
+  o.json = true;
+  std::ostringstream out, err;
+  const int code = xpmc::cli::run_with_json_errors(
+      true, "xpmc-verify", 2, [&](std::ostream& so, std::ostream& se) { return xpmc::cli::run_verify(o, so, se); },
+      out, err);
+  EXPECT_EQ(code, xpmc::cli::kExitBadInput);
+  EXPECT_FALSE(err.str().empty());  // the diagnostics still go to stderr
+  const auto doc = nlohmann::json::parse(out.str());
+  EXPECT_EQ(doc.at("format"), "xpmc-verify");
+  EXPECT_EQ(doc.at("version"), 2);
+  EXPECT_EQ(doc.at("result"), "error");
+  ASSERT_FALSE(doc.at("diagnostics").empty());
+  const auto& d = doc.at("diagnostics")[0];
+  EXPECT_EQ(d.at("severity"), "error");
+  EXPECT_EQ(d.at("line"), 1);
+  EXPECT_TRUE(d.at("column").is_number());
+  EXPECT_TRUE(contains(d.at("message").get<std::string>(), "matches 'x'")) << d.dump();
+  // a run that writes its document keeps it
+  o.properties = {"no_error"};
+  std::ostringstream out2, err2;
+  EXPECT_EQ(xpmc::cli::run_with_json_errors(
+                true, "xpmc-verify", 2,
+                [&](std::ostream& so, std::ostream& se) { return xpmc::cli::run_verify(o, so, se); }, out2, err2),
+            0);
+  EXPECT_EQ(nlohmann::json::parse(out2.str()).at("result"), "holds");
+  // a diagnostic without a place, and the lines under a located one
+  const auto ds = xpmc::cli::diagnostics_of("xpmc: error: no such file 'x'\nf.props:3:7: error: bad\n  x\n  ^\n");
+  ASSERT_EQ(ds.size(), 2u);
+  EXPECT_TRUE(ds[0].at("file").is_null());
+  EXPECT_EQ(ds[1].at("file"), "f.props");
+  EXPECT_EQ(ds[1].at("column"), 7);
 }
 
 // Issue 20, item 15: numbers on the command line that are not what the

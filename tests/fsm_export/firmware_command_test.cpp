@@ -97,6 +97,43 @@ TEST(ExportFirmware, RefusesWhenAPropertyIsViolated) {
   EXPECT_FALSE(fs::exists(dir));
 }
 
+// Issue 20, item 16: a refused export shows what verify found (the run, the
+// verdict and the counterexample, as verify prints them), and --json writes
+// the refusal document with verify's whole document in it.
+TEST(Hardening, Item16_ARefusedExportShowsTheVerificationAndItsJson) {
+  const fs::path dir = fresh_dir("refused16");
+  ExportFirmwareOptions o = light_follower(dir);
+  o.property_files = {(source_dir() / "examples" / "light_follower.props").string()};
+  const Outcome r = run(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated);
+  EXPECT_TRUE(contains(r.err, "not exported")) << r.err;
+  EXPECT_TRUE(contains(r.out, "VIOLATED      leds_off")) << r.out;
+  EXPECT_TRUE(contains(r.out, "explored ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "      tick 1:")) << r.out;  // the counterexample, tick by tick
+  EXPECT_TRUE(contains(r.out, "violated: ")) << r.out;
+  EXPECT_FALSE(fs::exists(dir));
+  o.json = true;
+  const Outcome j = run(o);
+  EXPECT_EQ(j.code, xpmc::cli::kExitViolated);
+  const auto doc = nlohmann::json::parse(j.out);
+  EXPECT_EQ(doc.at("format"), "xpmc-firmware");
+  EXPECT_FALSE(doc.at("exported").get<bool>());
+  EXPECT_FALSE(doc.at("verified").get<bool>());
+  EXPECT_EQ(doc.at("result"), "violated");
+  EXPECT_TRUE(doc.at("files").empty());
+  EXPECT_EQ(doc.at("verification").at("format"), "xpmc-verify");
+  bool found = false;
+  for (const auto& p : doc.at("verification").at("properties")) {
+    if (p.at("name") == "leds_off") {
+      found = true;
+      EXPECT_EQ(p.at("verdict"), "violated");
+      EXPECT_FALSE(p.at("evidence").empty());
+    }
+  }
+  EXPECT_TRUE(found) << j.out.substr(0, 2000);
+  EXPECT_FALSE(fs::exists(dir));
+}
+
 TEST(ExportFirmware, UnverifiedExportsAndSaysSo) {
   const fs::path dir = fresh_dir("unverified");
   ExportFirmwareOptions o = light_follower(dir);

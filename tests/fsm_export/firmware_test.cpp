@@ -290,7 +290,7 @@ TEST(Hardening, Item11_AHostilePathInTheStampCompilesAndReadsBack) {
   ASSERT_TRUE(f) << error;
   const std::string path = "dir/we?" "?/q\"*/ /* \nback\\slash\\\x1b\xff ?" "?= ?" "?' end\\";
   fw::FirmwareStamp stamp = test_stamp(path);
-  stamp.properties.push_back({"p?" "?/\"*/\n", "holds"});
+  stamp.properties.push_back({"p?" "?/\"*/\n", "holds", "robot, scenario ?" "?/x\"*/"});
   HostFirmware c(*cc, fw::firmware_tables(*f->compiled, nullptr, stamp), "fw_item11", {},
                  "-trigraphs -Wtrigraphs -Wcomment");
   ASSERT_TRUE(c.failure().empty()) << c.failure();
@@ -298,7 +298,7 @@ TEST(Hardening, Item11_AHostilePathInTheStampCompilesAndReadsBack) {
   ASSERT_NE(text, nullptr) << c.failure();
   const std::string stamp_text(text);
   EXPECT_NE(stamp_text.find("\nmodel: " + path + " ("), std::string::npos) << stamp_text;
-  EXPECT_NE(stamp_text.find("\n  p?" "?/\"*/\n: holds\n"), std::string::npos) << stamp_text;
+  EXPECT_NE(stamp_text.find("\n  p?" "?/\"*/\n: holds (robot, scenario ?" "?/x\"*/)\n"), std::string::npos) << stamp_text;
   // the comments: one line each, nothing that ends or nests them
   const std::string h = read_text(c.dir() / "xpmc_model.h");
   const std::string head = h.substr(0, h.find("#ifndef"));
