@@ -9,14 +9,17 @@
 #include <iosfwd>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "model_input.hpp"
+#include "trace_format.hpp"
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/explore.hpp"
+#include "xpmc/explorer/system.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
 #include "xpmc/kilobot_abstraction/swarm.hpp"
 
@@ -75,6 +78,16 @@ void print_swarm_trace(const SwarmTrace& trace, const kilobot::SwarmLoop& swarm,
 nlohmann::json swarm_trace_json(const SwarmTrace& trace, const kilobot::SwarmLoop& swarm, const RunnableModel* r,
                                 const std::string& file, model::Mode mode, const RobotSetup& setup,
                                 const std::string& what);
+
+/// The `expansion` of a trace, checked, as read_runnable takes it.
+ExpansionOptions read_trace_expansion(const nlohmann::json& trace);
+/// Checks an evidence text's claim about a count (trace_format.hpp) on the
+/// last of `states`: WORD (a word of `system`, as word_text names it) is N
+/// there, or passes the count bound B there, having been within it in
+/// every earlier state (without B, only this: above its value in every
+/// earlier state). Returns why not, empty when it holds.
+std::string count_claim(const explorer::TransitionSystem& system,
+                        const std::vector<std::span<const std::uint32_t>>& states, const EvidenceClaim& claim);
 
 /// Replays an `xpmc-robot-trace` or `xpmc-swarm-trace`: every tick must be one the loop allows
 /// (its inputs within the scenario, its choices applicable) and give the

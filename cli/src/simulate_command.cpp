@@ -1,6 +1,7 @@
 #include "simulate_command.hpp"
 
 #include <fstream>
+#include <limits>
 #include <ostream>
 #include <sstream>
 
@@ -10,6 +11,7 @@
 #include "exit_codes.hpp"
 #include "robot_trace.hpp"
 #include "trace_format.hpp"
+#include "xpmc/explorer/colony_system.hpp"
 #include "xpmc/model/printer.hpp"
 #include "xpmc/model/step.hpp"
 
@@ -21,6 +23,80 @@ using model::AgentChoice;
 using model::CompiledModel;
 using model::Configuration;
 using model::StepStatus;
+
+// Why configuration `c` is not halted: an agent that can still act.
+std::string why_not_halted(model::Stepper& stepper, const CompiledModel& m, const Configuration& c) {
+  if (c.words[m.status_word()] != 0) return "its last configuration is an error state";
+  for (std::uint32_t a = 0; a < m.agents().size(); ++a) {
+    if (stepper.mode() == model::Mode::lulu && c.words[m.halted_word(m.agents()[a].colony)] != 0) continue;
+    const auto options = stepper.applicable(a, c);
+    if (!options.empty()) {
+      return fmt::format("agent '{}' can still apply program {}", m.agents()[a].name, options.front().program + 1);
+    }
+  }
+  return "a step applies to its last configuration";
+}
+
+// The end of a simulated run (`xpmc simulate --json`): its result, final
+// configuration and error, and every choice the seed draws.
+void check_simulated_end(const nlohmann::json& trace, const CompiledModel& m, model::Mode mode,
+                         const std::vector<Configuration>& configurations,
+                         const std::vector<std::vector<AgentChoice>>& choices, const model::StepError& last_error) {
+  model::Stepper stepper(m, mode);
+  const std::uint64_t seed = trace_count(trace, "seed", "", std::numeric_limits<std::uint64_t>::max());
+  const std::uint64_t limit = trace_count(trace, "step_limit", "", std::numeric_limits<std::uint64_t>::max());
+  const std::size_t n = configurations.size() - 1;
+  const std::string at = fmt::format("step {}", n);
+  const Configuration& last = configurations.back();
+  if (n > limit) reject("", "steps", fmt::format("{} steps, more than its step_limit {}", n, limit));
+  const std::string result = trace_string(trace, "result", "");
+  if (result != "step-limit" && result != "halted" && result != "error") {
+    reject("", "result", fmt::format("'{}' is not the result of a run (one of 'step-limit', 'halted', 'error')", result));
+  }
+  const bool error = last.words[m.status_word()] != 0;
+  if (error && result != "error") {
+    reject(at, "result", fmt::format("the trace claims '{}' but step {} ends in an error state", result, n));
+  }
+  if (!error && result == "error") reject(at, "result", "the trace claims 'error' but its last configuration is no error state");
+  if (result == "halted") {
+    Configuration scratch = last;
+    if (stepper.enumerate(scratch) != StepStatus::halted) {
+      reject(at, "result", fmt::format("the trace claims 'halted' but {}", why_not_halted(stepper, m, last)));
+    }
+    if (n == limit) {
+      reject(at, "result", fmt::format("the run stops at its step_limit ({} step{}) before it sees the halt: "
+                                       "'step-limit'",
+                                       limit, limit == 1 ? "" : "s"));
+    }
+  }
+  if (result == "step-limit" && n != limit) {
+    reject(at, "result", fmt::format("the trace claims 'step-limit' but has {} of its {} steps", n, limit));
+  }
+  const std::string final_text = trace_string(trace, "final", "");
+  if (final_text != m.to_text(last)) {
+    reject(at, "final", fmt::format("the trace says\n  {}\nbut the last configuration is\n  {}", final_text, m.to_text(last)));
+  }
+  if (result == "error") {
+    require_same(trace_field(trace, "error", ""), error_json(m, last_error), at, "error");
+  } else if (trace.contains("error")) {
+    reject("", "error", "only a run that ends in an error state has one");
+  }
+  // The seed: each step is the one it draws.
+  model::Random random(seed);
+  Configuration current = configurations.front(), next;
+  std::vector<AgentChoice> drawn;
+  model::StepError drawn_error;
+  for (std::size_t i = 0; i < n; ++i) {
+    const StepStatus status = stepper.random_step(current, random, next, drawn, drawn_error);
+    if (status == StepStatus::halted || drawn != choices[i]) {
+      reject(fmt::format("step {}", i + 1), "choices",
+             fmt::format("seed {} draws another step here: {}, where the trace has {}", seed,
+                         status == StepStatus::halted ? "none (halted)" : choices_text(m, drawn),
+                         choices_text(m, choices[i])));
+    }
+    current = next;
+  }
+}
 
 int replay(const SimulateOptions& options, std::ostream& out, std::ostream& err) {
   std::ifstream in(options.replay);
@@ -36,80 +112,109 @@ int replay(const SimulateOptions& options, std::ostream& out, std::ostream& err)
     return kExitBadInput;
   }
   try {
-    if (trace.value("format", "") == "xpmc-robot-trace" || trace.value("format", "") == "xpmc-swarm-trace") {
+    const std::string format = trace.is_object() && trace.contains("format") && trace["format"].is_string()
+                                   ? trace["format"].get<std::string>()
+                                   : std::string();
+    if (format == "xpmc-robot-trace" || format == "xpmc-swarm-trace") {
       return replay_robot_trace(trace, options.replay, options.file, options.strict, out, err);
     }
-    if (trace.value("format", "") != "xpmc-trace") {
-      throw std::runtime_error("not an xpmc trace (no \"format\": \"xpmc-trace\" or \"xpmc-robot-trace\")");
+    if (format != "xpmc-trace") {
+      reject("", "format", "not an xpmc trace (no \"format\": \"xpmc-trace\", \"xpmc-robot-trace\" or \"xpmc-swarm-trace\")");
     }
-    ExpansionOptions expansion;
-    const auto& ex = trace.at("expansion");
-    expansion.robots = ex.at("robots").get<std::uint32_t>();
-    expansion.id = ex.at("id").get<std::uint32_t>();
-    expansion.wildcards = ex.at("wildcards").get<std::string>();
-    expansion.robots_given = true;
-    const auto mode = model::parse_mode(trace.at("mode").get<std::string>());
-    if (!mode) throw std::runtime_error("unknown mode '" + trace.at("mode").get<std::string>() + "'");
+    // A run of `simulate --json` has a seed; a piece of evidence of `verify` says what it shows.
+    const bool simulated = !trace.contains("evidence");
+    if (simulated) {
+      trace_fields_only(trace, {"format", "version", "file", "mode", "seed", "step_limit", "expansion", "initial", "steps",
+                                "result", "final", "error"},
+                        "");
+    } else {
+      trace_fields_only(trace, {"format", "version", "file", "mode", "expansion", "initial", "evidence", "steps",
+                                "result", "loop_start", "final"},
+                        "");
+    }
+    check_trace_version(trace);
+    const ExpansionOptions expansion = read_trace_expansion(trace);
+    const std::string mode_name = trace_string(trace, "mode", "");
+    const auto mode = model::parse_mode(mode_name);
+    if (!mode) reject("", "mode", fmt::format("'{}' is not a mode (lulu or formal)", mode_name));
+    const std::string file = trace_string(trace, "file", "");
     auto runnable = read_runnable(options.file, options.strict, expansion, err);
     if (!runnable) return kExitBadInput;
     const CompiledModel& m = *runnable->compiled;
+    require_header(trace, trace_header(file, *mode, runnable->expansion, runnable->uses_wildcards, m));
     model::Stepper stepper(m, *mode);
-    Configuration current = m.initial(), next;
-    if (m.to_text(current) != trace.at("initial").get<std::string>()) {
-      err << fmt::format("xpmc: error: {}: the initial configuration differs:\n  trace: {}\n  model: {}\n",
-                         options.replay, trace.at("initial").get<std::string>(), m.to_text(current));
-      return kExitBadInput;
-    }
-    std::uint64_t n = 0;
-    for (const auto& step : trace.at("steps")) {
-      ++n;
-      std::vector<AgentChoice> choice(m.agents().size());
-      for (const auto& c : step.at("choices")) {
-        const std::string agent = c.at("agent"), colony = c.at("colony");
-        std::uint32_t a = 0;
-        while (a < m.agents().size() &&
-               !(m.agents()[a].name == agent && m.colonies()[m.agents()[a].colony].name == colony)) {
-          ++a;
-        }
-        if (a == m.agents().size()) throw std::runtime_error(fmt::format("step {}: no agent '{}' in colony '{}'", n, agent, colony));
-        // Numbers are 1-based in traces; anything out of range is a trace
-        // that cannot apply, said as such.
-        const auto& agent_info = m.agents()[a];
-        const auto program = c.at("program").get<std::int64_t>();
-        if (program < 1 || program > agent_info.program_count) {
-          throw std::runtime_error(fmt::format("step {}: agent '{}' has no program {} (it has {})", n, agent,
-                                               program, agent_info.program_count));
-        }
-        choice[a].program = static_cast<std::int32_t>(program - 1);
-        const auto rules = m.programs()[agent_info.first_program + choice[a].program].rule_count;
-        for (const auto& r : c.at("alternatives")) {
-          const auto rule = r.get<std::int64_t>();
-          if (rule < 1 || rule > rules) {
-            throw std::runtime_error(fmt::format("step {}: program {} of agent '{}' has no rule {} (it has {})", n,
-                                                 program, agent, rule, rules));
-          }
-          choice[a].alternatives |= std::uint64_t{1} << (rule - 1);
-        }
+    std::vector<Configuration> configurations{m.initial()};
+    std::vector<std::vector<AgentChoice>> choices;
+    model::StepError last_error;
+    const auto& steps = trace_field(trace, "steps", "");
+    if (!steps.is_array()) reject("", "steps", fmt::format("{} is not an array", json_text(steps)));
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      const auto& step = steps[i];
+      const std::uint64_t n = i + 1;
+      const std::string where = fmt::format("step {}", n);
+      trace_fields_only(step, {"step", "status", "choices", "configuration", "error"}, where);
+      const auto number = trace_count(step, "step", where, std::numeric_limits<std::uint64_t>::max());
+      if (number != n) reject(where, "step", fmt::format("the trace numbers it {}", number));
+      const Configuration& current = configurations.back();
+      if (current.words[m.status_word()] != 0) {
+        reject(where, "step", fmt::format("the trace goes on after the error state of step {}: an error state has no "
+                                          "successor",
+                                          n - 1));
       }
+      const std::string status_text = trace_string(step, "status", where);
+      auto choice = read_choices(m, trace_field(step, "choices", where), where);
+      Configuration next;
       StepStatus status{};
       model::StepError error;
       std::string why;
       if (!stepper.apply(current, choice, next, status, error, why)) {
-        err << fmt::format("xpmc: error: {}: step {} no longer applies: {}\n", options.replay, n, why);
-        return kExitBadInput;
+        reject(where, "choices", fmt::format("the step no longer applies: {}", why));
       }
-      const std::string expected = step.at("configuration");
-      if (model::to_string(status) != step.at("status").get<std::string>() || m.to_text(next) != expected) {
-        err << fmt::format("xpmc: error: {}: step {} gives a different result:\n  trace: {} {}\n  model: {} {}\n",
-                           options.replay, n, step.at("status").get<std::string>(), expected, model::to_string(status),
-                           m.to_text(next));
-        return kExitBadInput;
+      if (status_text != model::to_string(status)) {
+        reject(where, "status",
+               fmt::format("the trace says '{}' but the step ends '{}'{}", status_text, model::to_string(status),
+                           status == StepStatus::error ? ": " + error_text(m, error) : std::string()));
       }
-      current = next;
+      const std::string recorded = trace_string(step, "configuration", where);
+      if (recorded != m.to_text(next)) {
+        reject(where, "configuration",
+               fmt::format("the trace says\n  {}\nbut the step gives\n  {}", recorded, m.to_text(next)));
+      }
+      require_same(step, colony_step_json(m, n, status, choice, error, next), where);
+      if (status == StepStatus::error) last_error = error;
+      configurations.push_back(std::move(next));
+      choices.push_back(std::move(choice));
     }
+    const Configuration& last = configurations.back();
+    if (simulated) {
+      check_simulated_end(trace, m, *mode, configurations, choices, last_error);
+    } else {
+      ReplayedEnd end;
+      end.kind = ReplayedEnd::Kind::colony;
+      for (const auto& c : configurations) end.states.push_back(m.to_text(c));
+      end.final_text = end.states.back();
+      end.error = last.words[m.status_word()] != 0;
+      Configuration scratch = last;
+      const StepStatus at_end = stepper.enumerate(scratch);
+      end.halted = at_end == StepStatus::halted;
+      end.terminal = at_end != StepStatus::finished;
+      end.why_not_halted = why_not_halted(stepper, m, last);
+      end.why_not_terminal = end.why_not_halted;
+      end.check_count = [&](const EvidenceClaim& claim) {
+        const explorer::ColonySystem system(m, *mode);
+        std::vector<std::span<const std::uint32_t>> states;
+        for (const auto& c : configurations) states.emplace_back(c.words);
+        return count_claim(system, states, claim);
+      };
+      check_trace_end(trace, end);
+    }
+    const std::size_t n = configurations.size() - 1;
     out << fmt::format("{}: replayed {} step{} of {}: every step applies and gives the recorded configuration\n",
                        options.replay, n, n == 1 ? "" : "s", options.file);
-    return current.words[m.status_word()] != 0 ? kExitViolated : kExitHolds;
+    return last.words[m.status_word()] != 0 ? kExitViolated : kExitHolds;
+  } catch (const TraceMismatch& e) {
+    err << fmt::format("xpmc: error: {}: {}\n", options.replay, e.what());
+    return kExitBadInput;
   } catch (const std::exception& e) {
     err << fmt::format("xpmc: error: {}: malformed trace: {}\n", options.replay, e.what());
     return kExitBadInput;
@@ -170,12 +275,7 @@ int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream
     }
     ++step;
     if (options.json) {
-      nlohmann::json s = {{"step", step},
-                          {"status", model::to_string(status)},
-                          {"choices", choices_json(m, choice)},
-                          {"configuration", m.to_text(next)}};
-      if (status == StepStatus::error) s["error"] = error_json(m, error);
-      steps.push_back(std::move(s));
+      steps.push_back(colony_step_json(m, step, status, choice, error, next));
     } else {
       print_step_text(m, step, status, choice, current, next, out);
     }

@@ -866,7 +866,8 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   std::vector<Finding> findings;
   for (const ex::Overflow& o : result.overflows) {
     ex::Evidence e;
-    e.what = fmt::format("a shortest path to a state where {} passes the count bound", system.word_text(o.word));
+    e.what = fmt::format("a shortest path to a state where {} passes the count bound {}", system.word_text(o.word),
+                         options.count_bound);
     if (o.parent != ex::StateStore::kNone) e.states = graph.path_to(o.parent);
     e.overflow = o;
     findings.push_back({"bound-exceeded",

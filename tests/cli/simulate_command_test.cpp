@@ -171,14 +171,21 @@ TEST(SimulateCommand, TamperedTraceFailsNamingTheStep) {
   const std::string file = corpus("lulu_pcol_sim__input_ag_increment");
   const auto trace = nlohmann::json::parse(trace_of(file));
 
-  // Step 2 claims program 1, which does not apply then.
+  // Step 2 claims program 1 (its line and text too), which does not apply then.
   auto wrong_program = trace;
-  wrong_program["steps"][1]["choices"][0]["program"] = 1;
+  wrong_program["steps"][1]["choices"][0] = trace["steps"][0]["choices"][0];
   auto path = write_temp("tampered_program.json", wrong_program.dump());
   Outcome r = simulate({.file = file, .replay = path.string()});
   EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
-  EXPECT_TRUE(contains(r.err, "step 2 no longer applies")) << r.err;
+  EXPECT_TRUE(contains(r.err, "step 2: choices: the step no longer applies")) << r.err;
   EXPECT_TRUE(contains(r.err, "program 1 of agent 'AG_1' is not applicable")) << r.err;
+  // ... or only the number: the text is program 2's
+  wrong_program["steps"][1]["choices"][0] = trace["steps"][1]["choices"][0];
+  wrong_program["steps"][1]["choices"][0]["program"] = 1;
+  path = write_temp("tampered_program_number.json", wrong_program.dump());
+  r = simulate({.file = file, .replay = path.string()});
+  EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
+  EXPECT_TRUE(contains(r.err, "step 2: choices[0].text: program 1 of agent 'AG_1' is '< e->f, e<->l_p >'")) << r.err;
 
   // Step 1 records another configuration than the step gives.
   auto wrong_configuration = trace;
@@ -186,7 +193,9 @@ TEST(SimulateCommand, TamperedTraceFailsNamingTheStep) {
   path = write_temp("tampered_configuration.json", wrong_configuration.dump());
   r = simulate({.file = file, .replay = path.string()});
   EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
-  EXPECT_TRUE(contains(r.err, "step 1 gives a different result")) << r.err;
+  EXPECT_TRUE(contains(r.err, "step 1: configuration: the trace says\n  pi{AG_1: f l_p | env: f*2}\nbut the step gives\n  "
+                              "pi{AG_1: f l_p | env: f*3}"))
+      << r.err;
 
   // An agent idle although it could act.
   auto idle = trace;
@@ -194,7 +203,7 @@ TEST(SimulateCommand, TamperedTraceFailsNamingTheStep) {
   path = write_temp("tampered_idle.json", idle.dump());
   r = simulate({.file = file, .replay = path.string()});
   EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
-  EXPECT_TRUE(contains(r.err, "step 1 no longer applies")) << r.err;
+  EXPECT_TRUE(contains(r.err, "step 1: choices: the step no longer applies: agent 'AG_1' idles")) << r.err;
 
   // Another initial configuration, and a file that is no trace.
   auto initial = trace;
@@ -202,7 +211,7 @@ TEST(SimulateCommand, TamperedTraceFailsNamingTheStep) {
   path = write_temp("tampered_initial.json", initial.dump());
   r = simulate({.file = file, .replay = path.string()});
   EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
-  EXPECT_TRUE(contains(r.err, "initial configuration differs")) << r.err;
+  EXPECT_TRUE(contains(r.err, "initial: the trace says \"pi{AG_1: e e | env: f*3}\", replay derives")) << r.err;
   path = write_temp("not_a_trace.json", "{\"steps\": []}");
   r = simulate({.file = file, .replay = path.string()});
   EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
@@ -314,13 +323,13 @@ TEST(SimulateCommand, ExpansionThatBreaksTheModelIsBadInput) {
   EXPECT_TRUE(contains(r.err, "not valid once its wildcards are expanded")) << r.err;
 }
 
-// BUG (cli/src/simulate_command.cpp, replay): a recorded alternative is read
+// Once a bug (cli/src/simulate_command.cpp, replay): a recorded alternative was read
 // as `1 << (number - 1)` without a range check, so "alternatives": [0] or
 // [65..] shifts a uint64_t by 2^32-1 or by 64 and more: undefined behaviour
 // (UBSan aborts the run). On x86 the shift count wraps, so [66] on a
 // two-rule program replays as [2] and the tampered trace is accepted with
 // exit 0. Likewise "program": -2147483648 overflows `program - 1`. A replay
-// must refuse such a trace (exit 2, naming the step). Enable once fixed.
+// must refuse such a trace (exit 2, naming the step).
 TEST(SimulateCommand, MalformedChoiceNumbersAreRefused) {
   XPMC_REQUIRE_CORPUS();
   const std::string file = corpus("lulu_pcol_sim_c__pcol_decrement_fail");
