@@ -289,7 +289,8 @@ nlohmann::json swarm_tick_json(const kilobot::SwarmLoop& swarm, const kilobot::S
   }
   nlohmann::json heard = nlohmann::json::array();
   for (auto l : record.heard) heard.push_back({swarm.scenario().links[l].from, swarm.scenario().links[l].to});
-  return {{"tick", tick}, {"heard", std::move(heard)}, {"robots", std::move(robots)}, {"state", swarm.state_text(after)}};
+  return {
+      {"tick", tick}, {"heard", std::move(heard)}, {"robots", std::move(robots)}, {"state", swarm.state_text(after)}};
 }
 
 std::string heard_text(const kilobot::SwarmLoop& swarm, const kilobot::SwarmRecord& rec, std::size_t robot) {
@@ -344,7 +345,8 @@ nlohmann::json swarm_trace_json(const SwarmTrace& t, const kilobot::SwarmLoop& s
   doc["evidence"] = what;
   doc["initial_state"] = swarm.state_text(t.states.front());
   nlohmann::json steps = nlohmann::json::array();
-  for (std::size_t i = 0; i < t.ticks.size(); ++i) steps.push_back(swarm_tick_json(swarm, t.ticks[i], t.states[i + 1], i + 1));
+  for (std::size_t i = 0; i < t.ticks.size(); ++i)
+    steps.push_back(swarm_tick_json(swarm, t.ticks[i], t.states[i + 1], i + 1));
   doc["steps"] = std::move(steps);
   doc["result"] = swarm.error_state(t.states.back()) ? "error" : t.loop_start ? "lasso" : "path";
   if (t.loop_start) doc["loop_start"] = *t.loop_start;
@@ -383,7 +385,8 @@ ExpansionOptions read_trace_expansion(const nlohmann::json& trace) {
   const auto& ex = trace_field(trace, "expansion", "");
   trace_fields_only(ex, {"robots", "id", "wildcards", "used"}, "", "expansion");
   ExpansionOptions e;
-  e.robots = static_cast<std::uint32_t>(trace_count(ex, "robots", "", std::numeric_limits<std::uint32_t>::max(), "expansion"));
+  e.robots =
+      static_cast<std::uint32_t>(trace_count(ex, "robots", "", std::numeric_limits<std::uint32_t>::max(), "expansion"));
   if (e.robots == 0) reject("", "expansion.robots", "0: a model runs on at least one robot");
   e.id = static_cast<std::uint32_t>(trace_count(ex, "id", "", std::numeric_limits<std::uint32_t>::max(), "expansion"));
   e.wildcards = trace_string(ex, "wildcards", "", "expansion");
@@ -411,10 +414,14 @@ std::string count_claim(const explorer::TransitionSystem& system,
   }
   for (std::size_t i = 0; i + 1 < states.size(); ++i) {
     if (claim.count_bound && states[i][w] > *claim.count_bound) {
-      return fmt::format("{} is already {} in state {} of the trace (0: the initial one), past the bound before the last state", word, states[i][w], i);
+      return fmt::format(
+          "{} is already {} in state {} of the trace (0: the initial one), past the bound before the last state", word,
+          states[i][w], i);
     }
     if (states[i][w] >= last) {
-      return fmt::format("{} is {} in the last state, no more than the {} of state {} of the trace (0: the initial one)", word, last, states[i][w], i);
+      return fmt::format(
+          "{} is {} in the last state, no more than the {} of state {} of the trace (0: the initial one)", word, last,
+          states[i][w], i);
     }
   }
   return {};
@@ -430,16 +437,17 @@ void check_tick_fields(const kilobot::RobotLoop& loop, const nlohmann::json& tic
     trace_fields_only(tick, {"received", "answers", "robot", "status", "fsm", "configuration", "led", "motion", "sent"},
                       where);
   } else if (loop.is_fsm()) {
-    trace_fields_only(tick, {"received", "answers", "tick", "status", "fsm", "configuration", "led", "motion", "sent",
-                             "state"},
-                      where);
+    trace_fields_only(
+        tick, {"received", "answers", "tick", "status", "fsm", "configuration", "led", "motion", "sent", "state"},
+        where);
   } else if (in_swarm) {
-    trace_fields_only(tick, {"received", "answers", "robot", "status", "choices", "error", "configuration", "led",
-                             "motion", "sent"},
-                      where);
+    trace_fields_only(
+        tick, {"received", "answers", "robot", "status", "choices", "error", "configuration", "led", "motion", "sent"},
+        where);
   } else {
-    trace_fields_only(tick, {"received", "answers", "tick", "status", "choices", "error", "configuration", "led",
-                             "motion", "sent", "state"},
+    trace_fields_only(tick,
+                      {"received", "answers", "tick", "status", "choices", "error", "configuration", "led", "motion",
+                       "sent", "state"},
                       where);
   }
   const std::string what = loop.is_fsm() ? "the FSM" : "the colony";
@@ -472,7 +480,8 @@ void check_tick_fields(const kilobot::RobotLoop& loop, const nlohmann::json& tic
       reject(where, f + ".sensor", fmt::format("'{}' is no object of the FSM", name));
     }
     const std::string response = trace_string(answers[i], "response", where, f);
-    if (!loop.find_object(response)) reject(where, f + ".response", fmt::format("'{}' is no object of {}", response, what));
+    if (!loop.find_object(response))
+      reject(where, f + ".response", fmt::format("'{}' is no object of {}", response, what));
   }
   const std::string status = trace_string(tick, "status", where);
   if (status != "finished" && status != "halted" && status != "error") {
@@ -520,7 +529,8 @@ std::string value_text(const nlohmann::json& v, std::string_view field) {
     std::string out;
     for (const auto& c : v) {
       if (!c.is_object()) return json_text(v);
-      out += fmt::format("{}{} runs program {}", out.empty() ? "" : "; ", c.value("agent", "?"), json_text(c.value("program", nlohmann::json())));
+      out += fmt::format("{}{} runs program {}", out.empty() ? "" : "; ", c.value("agent", "?"),
+                         json_text(c.value("program", nlohmann::json())));
       if (c.contains("alternatives") && c["alternatives"].is_array() && !c["alternatives"].empty()) {
         out += fmt::format(" (alternatives {})", json_text(c["alternatives"]));
       }
@@ -569,10 +579,11 @@ void narrow(std::vector<Candidate>& candidates, const std::vector<Stage>& stages
     std::string list;
     for (std::size_t i = 0; i < values.size() && i < kShown; ++i) list += (i ? " | " : "") + values[i];
     if (values.size() > kShown) list += fmt::format(" | ... ({} in all)", values.size());
-    reject(s.where, s.field,
-           fmt::format("the trace says {}, but {} {}{}", value_text(*s.recorded, s.field),
-                       reach_state ? "the ticks that lead to the recorded state have" : "the ticks that can follow have",
-                       values.size() == 1 ? list : "one of: " + list, s.note));
+    reject(
+        s.where, s.field,
+        fmt::format("the trace says {}, but {} {}{}", value_text(*s.recorded, s.field),
+                    reach_state ? "the ticks that lead to the recorded state have" : "the ticks that can follow have",
+                    values.size() == 1 ? list : "one of: " + list, s.note));
   }
 }
 
@@ -583,13 +594,16 @@ void robot_stages(const kilobot::RobotLoop& loop, const nlohmann::json& tick, co
   if (!loop.is_fsm() && tick.contains("error")) keys.push_back("error");
   for (const char* k : {"configuration", "led", "motion", "sent"}) keys.push_back(k);
   for (const auto& key : keys) {
-    out.push_back({where, key, &tick.at(key),
+    out.push_back({where,
+                   key,
+                   &tick.at(key),
                    [pick, key](const Candidate& c) -> const nlohmann::json& {
                      static const nlohmann::json none;
                      const auto& j = pick(c);
                      return j.contains(key) ? j.at(key) : none;
                    },
-                   key == "received" || key == "answers", {}});
+                   key == "received" || key == "answers",
+                   {}});
   }
 }
 
@@ -615,18 +629,21 @@ void check_swarm_tick(const kilobot::SwarmLoop& swarm, const nlohmann::json& ste
   for (std::size_t i = 0; i < heard.size(); ++i) {
     const std::string f = fmt::format("heard[{}]", i);
     const auto& pair = heard[i];
-    if (!pair.is_array() || pair.size() != 2) reject(where, f, fmt::format("{} is not a link [from, to]", json_text(pair)));
+    if (!pair.is_array() || pair.size() != 2)
+      reject(where, f, fmt::format("{} is not a link [from, to]", json_text(pair)));
     const auto from = trace_value_count(pair[0], where, f, std::numeric_limits<std::uint32_t>::max());
     const auto to = trace_value_count(pair[1], where, f, std::numeric_limits<std::uint32_t>::max());
     for (std::uint64_t r : {from, to}) {
       if (r >= swarm.robot_count()) {
-        reject(where, f, fmt::format("the scenario has no robot {} (it has robots 0 to {})", r, swarm.robot_count() - 1));
+        reject(where, f,
+               fmt::format("the scenario has no robot {} (it has robots 0 to {})", r, swarm.robot_count() - 1));
       }
     }
     if (from == to) reject(where, f, fmt::format("[{}, {}] is a self-link: a robot does not hear itself", from, to));
     if (std::none_of(scenario.links.begin(), scenario.links.end(),
                      [&](const auto& l) { return l.from == from && l.to == to; })) {
-      reject(where, f, fmt::format("[{}, {}] is no link of the scenario (its links: {})", from, to, links_list(scenario)));
+      reject(where, f,
+             fmt::format("[{}, {}] is no link of the scenario (its links: {})", from, to, links_list(scenario)));
     }
     if (std::find(seen.begin(), seen.end(), std::pair{from, to}) != seen.end()) {
       reject(where, f, fmt::format("link [{}, {}] is heard twice", from, to));
@@ -676,8 +693,9 @@ std::vector<Candidate> all_candidates(std::size_t count, const std::function<std
 int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_path, const std::string& file,
                        bool strict, std::ostream& out, std::ostream& err) {
   const bool is_swarm = trace.at("format") == "xpmc-swarm-trace";
-  trace_fields_only(trace, {"format", "version", "file", "controller", "mode", "expansion", "initial", "profile",
-                            "scenario", "evidence", "initial_state", "steps", "result", "loop_start", "final"},
+  trace_fields_only(trace,
+                    {"format", "version", "file", "controller", "mode", "expansion", "initial", "profile", "scenario",
+                     "evidence", "initial_state", "steps", "result", "loop_start", "final"},
                     "");
   check_trace_version(trace);
   const ExpansionOptions expansion = read_trace_expansion(trace);
@@ -688,27 +706,34 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
   const std::string profile = trace_string(trace, "profile", "");
   const auto& scenario_field = trace_field(trace, "scenario", "");
   if (!scenario_field.is_string() && !(scenario_field.is_null() && !is_swarm)) {
-    reject("", "scenario", fmt::format("{} is not a scenario file{}", json_text(scenario_field), is_swarm ? "" : " or null"));
+    reject("", "scenario",
+           fmt::format("{} is not a scenario file{}", json_text(scenario_field), is_swarm ? "" : " or null"));
   }
   const std::string scenario = scenario_field.is_null() ? "" : scenario_field.get<std::string>();
+  if (profile.empty()) reject("", "profile", "empty: it is \"kilobot\" (the built-in profile) or a profile file");
+  if (scenario_field.is_string() && scenario.empty()) {
+    reject("", "scenario", fmt::format("empty: it is a scenario file{}", is_swarm ? "" : ", or null for free inputs"));
+  }
   trace_string(trace, "evidence", "");
   bool fsm = false;
   if (trace.contains("controller")) {
     if (trace.at("controller") != "fsm") {
-      reject("", "controller", fmt::format("{} is not \"fsm\" (the field is there only for an FSM)",
-                                           json_text(trace.at("controller"))));
+      reject("", "controller",
+             fmt::format("{} is not \"fsm\" (the field is there only for an FSM)", json_text(trace.at("controller"))));
     }
     fsm = true;
   }
   if (fsm != names_fsm(file)) {
-    reject("", "controller", fsm ? "the trace is an FSM's: replay it with the FSM it names"
-                                 : "the trace is a colony's: replay it with its Lulu file");
+    reject("", "controller",
+           fsm ? "the trace is an FSM's: replay it with the FSM it names"
+               : "the trace is a colony's: replay it with its Lulu file");
   }
   auto setup = read_robot_setup(profile == "kilobot" ? "" : profile, scenario, err);
   if (!setup) return kExitBadInput;
   if (is_swarm != setup->scenario.swarm()) {
-    reject("", "scenario", is_swarm ? "a swarm trace needs the scenario of a swarm"
-                                    : "a robot trace has the scenario of one robot, not of a swarm");
+    reject("", "scenario",
+           is_swarm ? "a swarm trace needs the scenario of a swarm"
+                    : "a robot trace has the scenario of one robot, not of a swarm");
   }
   auto controller = read_controller(file, strict, expansion, err);
   if (!controller) return kExitBadInput;
@@ -770,19 +795,26 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
       auto candidates = all_candidates(
           swarm.successor_count(), [&](std::size_t k) { return swarm.state_text(swarm.successor(k)); }, recorded,
           reach_state);
-      for (auto& c : candidates) c.tick = swarm_tick_json(swarm, swarm.successor_record(c.index), swarm.successor(c.index), n);
+      for (auto& c : candidates)
+        c.tick = swarm_tick_json(swarm, swarm.successor_record(c.index), swarm.successor(c.index), n);
       std::vector<Stage> stages;
-      stages.push_back({where, "heard", &step.at("heard"),
-                        [](const Candidate& c) -> const nlohmann::json& { return c.tick.at("heard"); }, true,
-                        setup->scenario.hearing == kilobot::Hearing::always
-                            ? " (hearing = \"always\": a follower that can hear hears every link that carries a message)"
-                            : ""});
+      stages.push_back(
+          {where, "heard", &step.at("heard"),
+           [](const Candidate& c) -> const nlohmann::json& { return c.tick.at("heard"); }, true,
+           setup->scenario.hearing == kilobot::Hearing::always
+               ? " (hearing = \"always\": a follower that can hear hears every link that carries a message)"
+               : ""});
       for (std::size_t k = 0; k < swarm.follower_count(); ++k) {
-        robot_stages(swarm.loop(k), step.at("robots")[k], fmt::format("{}: robot {}", where, swarm.robot_of(k)),
-                     [k](const Candidate& c) -> const nlohmann::json& { return c.tick.at("robots")[k]; }, stages);
+        robot_stages(
+            swarm.loop(k), step.at("robots")[k], fmt::format("{}: robot {}", where, swarm.robot_of(k)),
+            [k](const Candidate& c) -> const nlohmann::json& { return c.tick.at("robots")[k]; }, stages);
       }
-      stages.push_back({where, "state", &step.at("state"),
-                        [](const Candidate& c) -> const nlohmann::json& { return c.tick.at("state"); }, false, {}});
+      stages.push_back({where,
+                        "state",
+                        &step.at("state"),
+                        [](const Candidate& c) -> const nlohmann::json& { return c.tick.at("state"); },
+                        false,
+                        {}});
       narrow(candidates, stages, reach_state);
       require_same(step, candidates.front().tick, where);
       const auto s = swarm.successor(candidates.front().index);
@@ -801,7 +833,8 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
         end.why_not_halted = fmt::format("robot {} has not halted", swarm.robot_of(k));
       }
     }
-    end.why_not_terminal = fmt::format("{} tick{} can follow it", swarm.successor_count(), swarm.successor_count() == 1 ? "" : "s");
+    end.why_not_terminal =
+        fmt::format("{} tick{} can follow it", swarm.successor_count(), swarm.successor_count() == 1 ? "" : "s");
     end.check_count = [&](const EvidenceClaim& claim) {
       std::vector<std::span<const std::uint32_t>> spans(states.begin(), states.end());
       return count_claim(system, spans, claim);
@@ -845,9 +878,14 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
       c.tick["state"] = loop.state_text(loop.successor(c.index));
     }
     std::vector<Stage> stages;
-    robot_stages(loop, step, where, [](const Candidate& c) -> const nlohmann::json& { return c.tick; }, stages);
-    stages.push_back({where, "state", &step.at("state"),
-                      [](const Candidate& c) -> const nlohmann::json& { return c.tick.at("state"); }, false, {}});
+    robot_stages(
+        loop, step, where, [](const Candidate& c) -> const nlohmann::json& { return c.tick; }, stages);
+    stages.push_back({where,
+                      "state",
+                      &step.at("state"),
+                      [](const Candidate& c) -> const nlohmann::json& { return c.tick.at("state"); },
+                      false,
+                      {}});
     narrow(candidates, stages, reach_state);
     require_same(step, candidates.front().tick, where);
     const auto s = loop.successor(candidates.front().index);
@@ -862,7 +900,8 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
   const auto status = loop.expand(last);
   end.terminal = status != model::StepStatus::finished || loop.successor_count() == 0;
   end.why_not_halted = loop.is_fsm() ? "an FSM never halts" : "the robot has not halted (its colony can still act)";
-  end.why_not_terminal = fmt::format("{} tick{} can follow it", loop.successor_count(), loop.successor_count() == 1 ? "" : "s");
+  end.why_not_terminal =
+      fmt::format("{} tick{} can follow it", loop.successor_count(), loop.successor_count() == 1 ? "" : "s");
   end.check_count = [&](const EvidenceClaim& claim) {
     std::vector<std::span<const std::uint32_t>> spans(states.begin(), states.end());
     return count_claim(system, spans, claim);

@@ -51,22 +51,25 @@ void check_simulated_end(const nlohmann::json& trace, const CompiledModel& m, mo
   if (n > limit) reject("", "steps", fmt::format("{} steps, more than its step_limit {}", n, limit));
   const std::string result = trace_string(trace, "result", "");
   if (result != "step-limit" && result != "halted" && result != "error") {
-    reject("", "result", fmt::format("'{}' is not the result of a run (one of 'step-limit', 'halted', 'error')", result));
+    reject("", "result",
+           fmt::format("'{}' is not the result of a run (one of 'step-limit', 'halted', 'error')", result));
   }
   const bool error = last.words[m.status_word()] != 0;
   if (error && result != "error") {
     reject(at, "result", fmt::format("the trace claims '{}' but step {} ends in an error state", result, n));
   }
-  if (!error && result == "error") reject(at, "result", "the trace claims 'error' but its last configuration is no error state");
+  if (!error && result == "error")
+    reject(at, "result", "the trace claims 'error' but its last configuration is no error state");
   if (result == "halted") {
     Configuration scratch = last;
     if (stepper.enumerate(scratch) != StepStatus::halted) {
       reject(at, "result", fmt::format("the trace claims 'halted' but {}", why_not_halted(stepper, m, last)));
     }
     if (n == limit) {
-      reject(at, "result", fmt::format("the run stops at its step_limit ({} step{}) before it sees the halt: "
-                                       "'step-limit'",
-                                       limit, limit == 1 ? "" : "s"));
+      reject(at, "result",
+             fmt::format("the run stops at its step_limit ({} step{}) before it sees the halt: "
+                         "'step-limit'",
+                         limit, limit == 1 ? "" : "s"));
     }
   }
   if (result == "step-limit" && n != limit) {
@@ -74,7 +77,8 @@ void check_simulated_end(const nlohmann::json& trace, const CompiledModel& m, mo
   }
   const std::string final_text = trace_string(trace, "final", "");
   if (final_text != m.to_text(last)) {
-    reject(at, "final", fmt::format("the trace says\n  {}\nbut the last configuration is\n  {}", final_text, m.to_text(last)));
+    reject(at, "final",
+           fmt::format("the trace says\n  {}\nbut the last configuration is\n  {}", final_text, m.to_text(last)));
   }
   if (result == "error") {
     require_same(trace_field(trace, "error", ""), error_json(m, last_error), at, "error");
@@ -119,17 +123,20 @@ int replay(const SimulateOptions& options, std::ostream& out, std::ostream& err)
       return replay_robot_trace(trace, options.replay, options.file, options.strict, out, err);
     }
     if (format != "xpmc-trace") {
-      reject("", "format", "not an xpmc trace (no \"format\": \"xpmc-trace\", \"xpmc-robot-trace\" or \"xpmc-swarm-trace\")");
+      reject("", "format",
+             "not an xpmc trace (no \"format\": \"xpmc-trace\", \"xpmc-robot-trace\" or \"xpmc-swarm-trace\")");
     }
     // A run of `simulate --json` has a seed; a piece of evidence of `verify` says what it shows.
     const bool simulated = !trace.contains("evidence");
     if (simulated) {
-      trace_fields_only(trace, {"format", "version", "file", "mode", "seed", "step_limit", "expansion", "initial", "steps",
-                                "result", "final", "error"},
+      trace_fields_only(trace,
+                        {"format", "version", "file", "mode", "seed", "step_limit", "expansion", "initial", "steps",
+                         "result", "final", "error"},
                         "");
     } else {
-      trace_fields_only(trace, {"format", "version", "file", "mode", "expansion", "initial", "evidence", "steps",
-                                "result", "loop_start", "final"},
+      trace_fields_only(trace,
+                        {"format", "version", "file", "mode", "expansion", "initial", "evidence", "steps", "result",
+                         "loop_start", "final"},
                         "");
     }
     check_trace_version(trace);
@@ -157,9 +164,10 @@ int replay(const SimulateOptions& options, std::ostream& out, std::ostream& err)
       if (number != n) reject(where, "step", fmt::format("the trace numbers it {}", number));
       const Configuration& current = configurations.back();
       if (current.words[m.status_word()] != 0) {
-        reject(where, "step", fmt::format("the trace goes on after the error state of step {}: an error state has no "
-                                          "successor",
-                                          n - 1));
+        reject(where, "step",
+               fmt::format("the trace goes on after the error state of step {}: an error state has no "
+                           "successor",
+                           n - 1));
       }
       const std::string status_text = trace_string(step, "status", where);
       auto choice = read_choices(m, trace_field(step, "choices", where), where);

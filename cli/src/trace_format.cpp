@@ -147,7 +147,8 @@ std::string steps_plural(std::uint64_t n, std::string_view unit) {
 }  // namespace
 
 TraceMismatch::TraceMismatch(const std::string& where, std::string_view field, const std::string& why)
-    : std::runtime_error(where.empty() ? fmt::format("{}: {}", field, why) : fmt::format("{}: {}: {}", where, field, why)) {}
+    : std::runtime_error(where.empty() ? fmt::format("{}: {}", field, why)
+                                       : fmt::format("{}: {}: {}", where, field, why)) {}
 
 void reject(const std::string& where, std::string_view field, const std::string& why) {
   throw TraceMismatch(where, field, why);
@@ -176,7 +177,7 @@ std::string trace_string(const nlohmann::json& object, std::string_view key, con
 }
 
 std::uint64_t trace_value_count(const nlohmann::json& value, const std::string& where, std::string_view field,
-                          std::uint64_t max) {
+                                std::uint64_t max) {
   if (!value.is_number_integer()) reject(where, field, fmt::format("{} is not an integer", json_text(value)));
   if (value.is_number_unsigned()) {
     const auto n = value.get<std::uint64_t>();
@@ -209,8 +210,8 @@ void trace_fields_only(const nlohmann::json& object, std::initializer_list<std::
 void check_trace_version(const nlohmann::json& trace) {
   const auto version = trace_count(trace, "version", "", std::numeric_limits<std::uint64_t>::max());
   if (version != 1) {
-    reject("", "version", fmt::format("this xpmc replays version 1 of {}, not {}", trace_string(trace, "format", ""),
-                                      version));
+    reject("", "version",
+           fmt::format("this xpmc replays version 1 of {}, not {}", trace_string(trace, "format", ""), version));
   }
 }
 
@@ -237,8 +238,9 @@ std::vector<AgentChoice> read_choices(const CompiledModel& m, const nlohmann::js
     }
     if (a == m.agents().size()) reject(where, f + ".agent", fmt::format("no agent '{}' in colony '{}'", agent, colony));
     if (out[a].program >= 0) {
-      reject(where, f + ".agent",
-             fmt::format("agent '{}' of colony '{}' is chosen twice (also in choices[{}])", agent, colony, given_at[a]));
+      reject(
+          where, f + ".agent",
+          fmt::format("agent '{}' of colony '{}' is chosen twice (also in choices[{}])", agent, colony, given_at[a]));
     }
     given_at[a] = i;
     const auto& info = m.agents()[a];
@@ -256,12 +258,13 @@ std::vector<AgentChoice> read_choices(const CompiledModel& m, const nlohmann::js
     const auto line = trace_count(c, "line", where, std::numeric_limits<std::uint32_t>::max(), f);
     if (line != program.source->range.begin.line) {
       reject(where, f + ".line",
-             fmt::format("program {} of agent '{}' is at line {}, not {}", p + 1, agent, program.source->range.begin.line,
-                         line));
+             fmt::format("program {} of agent '{}' is at line {}, not {}", p + 1, agent,
+                         program.source->range.begin.line, line));
     }
     const std::string text = trace_string(c, "text", where, f), written = model::print(*program.source);
     if (text != written) {
-      reject(where, f + ".text", fmt::format("program {} of agent '{}' is '{}', not '{}'", p + 1, agent, written, text));
+      reject(where, f + ".text",
+             fmt::format("program {} of agent '{}' is '{}', not '{}'", p + 1, agent, written, text));
     }
     const auto& alternatives = trace_field(c, "alternatives", where, f);
     if (!alternatives.is_array()) {
@@ -273,7 +276,8 @@ std::vector<AgentChoice> read_choices(const CompiledModel& m, const nlohmann::js
     for (std::size_t k = 0; k < alternatives.size(); ++k) {
       const std::string af = fmt::format("{}.alternatives[{}]", f, k);
       const auto& rv = alternatives[k];
-      if (!rv.is_number_integer()) reject(where, af, fmt::format("{} is not a rule number (an integer)", json_text(rv)));
+      if (!rv.is_number_integer())
+        reject(where, af, fmt::format("{} is not a rule number (an integer)", json_text(rv)));
       const bool below = !rv.is_number_unsigned() && rv.get<std::int64_t>() < 1;
       if (below || rv.get<std::uint64_t>() < 1 || rv.get<std::uint64_t>() > program.rule_count) {
         reject(where, af,
@@ -282,7 +286,8 @@ std::vector<AgentChoice> read_choices(const CompiledModel& m, const nlohmann::js
       }
       const auto r = rv.get<std::uint64_t>();
       if (r == last) reject(where, af, fmt::format("rule {} is listed twice", r));
-      if (r < last) reject(where, af, fmt::format("rule {} comes after rule {}: the rules are in increasing order", r, last));
+      if (r < last)
+        reject(where, af, fmt::format("rule {} comes after rule {}: the rules are in increasing order", r, last));
       last = r;
       choice.alternatives |= std::uint64_t{1} << (r - 1);
     }
@@ -306,7 +311,8 @@ std::string choices_text(const CompiledModel& m, std::span<const AgentChoice> ch
     const auto& program = m.programs()[m.agents()[a].first_program + static_cast<std::uint32_t>(choice[a].program)];
     std::string alternatives;
     for (std::uint32_t r = 0; r < program.rule_count; ++r) {
-      if ((choice[a].alternatives >> r) & 1) alternatives += fmt::format("{}{}", alternatives.empty() ? "" : ", ", r + 1);
+      if ((choice[a].alternatives >> r) & 1)
+        alternatives += fmt::format("{}{}", alternatives.empty() ? "" : ", ", r + 1);
     }
     out += fmt::format("{}{} runs program {}{}", out.empty() ? "" : "; ", m.agents()[a].name, choice[a].program + 1,
                        alternatives.empty() ? "" : fmt::format(" (alternative of rule {})", alternatives));
@@ -335,8 +341,8 @@ bool same_scalar(const nlohmann::json& a, const nlohmann::json& b) {
 }
 
 // Where `trace` first differs from `derived`: a field path and why.
-std::optional<std::pair<std::string, std::string>> difference(const nlohmann::json& trace, const nlohmann::json& derived,
-                                                              const std::string& path) {
+std::optional<std::pair<std::string, std::string>> difference(const nlohmann::json& trace,
+                                                              const nlohmann::json& derived, const std::string& path) {
   const auto name = [&](const std::string& p) { return p.empty() ? std::string("trace") : p; };
   if (derived.is_object()) {
     if (!trace.is_object()) return std::pair{name(path), fmt::format("{} is not an object", json_text(trace))};
@@ -355,21 +361,25 @@ std::optional<std::pair<std::string, std::string>> difference(const nlohmann::js
   if (derived.is_array()) {
     if (!trace.is_array()) return std::pair{name(path), fmt::format("{} is not an array", json_text(trace))};
     const auto scalar = [](const nlohmann::json& v) { return !v.is_object() && !v.is_array(); };
-    const bool scalars = std::all_of(trace.begin(), trace.end(), scalar) && std::all_of(derived.begin(), derived.end(), scalar);
+    const bool scalars =
+        std::all_of(trace.begin(), trace.end(), scalar) && std::all_of(derived.begin(), derived.end(), scalar);
     if (!scalars) {
       for (std::size_t i = 0; i < std::min(trace.size(), derived.size()); ++i) {
         if (auto d = difference(trace[i], derived[i], fmt::format("{}[{}]", path, i))) return d;
       }
       if (trace.size() == derived.size()) return std::nullopt;
-      return std::pair{name(path), fmt::format("the trace has {} entries, replay derives {}", trace.size(), derived.size())};
+      return std::pair{name(path),
+                       fmt::format("the trace has {} entries, replay derives {}", trace.size(), derived.size())};
     }
     bool same = trace.size() == derived.size();
     for (std::size_t i = 0; same && i < trace.size(); ++i) same = same_scalar(trace[i], derived[i]);
     if (same) return std::nullopt;
-    return std::pair{name(path), fmt::format("the trace says {}, replay derives {}", json_text(trace), json_text(derived))};
+    return std::pair{name(path),
+                     fmt::format("the trace says {}, replay derives {}", json_text(trace), json_text(derived))};
   }
   if (same_scalar(trace, derived)) return std::nullopt;
-  return std::pair{name(path), fmt::format("the trace says {}, replay derives {}", json_text(trace), json_text(derived))};
+  return std::pair{name(path),
+                   fmt::format("the trace says {}, replay derives {}", json_text(trace), json_text(derived))};
 }
 
 }  // namespace
@@ -403,9 +413,9 @@ EvidenceClaim evidence_claim(std::string_view what) {
       }
       return n;
     };
-    if (const auto passes = rest.rfind(kPasses); passes != std::string_view::npos &&
-                                                 (passes + kPasses.size() == rest.size() ||
-                                                  number(rest.substr(passes + kPasses.size() + 1)))) {
+    if (const auto passes = rest.rfind(kPasses);
+        passes != std::string_view::npos &&
+        (passes + kPasses.size() == rest.size() || number(rest.substr(passes + kPasses.size() + 1)))) {
       c.count_word = std::string(rest.substr(0, passes));
       if (passes + kPasses.size() < rest.size()) c.count_bound = number(rest.substr(passes + kPasses.size() + 1));
     } else if (const auto is = rest.rfind(" is "); is != std::string_view::npos) {
@@ -435,8 +445,9 @@ std::optional<std::uint64_t> check_trace_end(const nlohmann::json& trace, const 
   const std::string at = fmt::format("{} {}", end.unit, n);
   const std::string state = end.kind == Kind::colony ? "configuration" : "state";
   const std::string result = trace_string(trace, "result", "");
-  const std::vector<std::string> results = end.kind == Kind::swarm ? std::vector<std::string>{"path", "lasso", "error"}
-                                                                   : std::vector<std::string>{"path", "lasso", "halted", "error"};
+  const std::vector<std::string> results = end.kind == Kind::swarm
+                                               ? std::vector<std::string>{"path", "lasso", "error"}
+                                               : std::vector<std::string>{"path", "lasso", "halted", "error"};
   if (std::find(results.begin(), results.end(), result) == results.end()) {
     std::string list;
     for (const auto& r : results) list += fmt::format("{}'{}'", list.empty() ? "" : ", ", r);
@@ -453,7 +464,8 @@ std::optional<std::uint64_t> check_trace_end(const nlohmann::json& trace, const 
     reject(at, "result", fmt::format("the trace claims 'halted' but {}", end.why_not_halted));
   }
   if (end.kind == Kind::robot && end.halted && !end.error && result != "halted") {
-    reject(at, "result", fmt::format("the trace claims '{}' but the robot halted (its colony stopped for good)", result));
+    reject(at, "result",
+           fmt::format("the trace claims '{}' but the robot halted (its colony stopped for good)", result));
   }
   // loop_start: where the loop goes back to.
   std::optional<std::uint64_t> loop_start;
@@ -472,9 +484,10 @@ std::optional<std::uint64_t> check_trace_end(const nlohmann::json& trace, const 
   }
   if (result == "lasso" && !loop_start) reject("", "loop_start", "missing: a lasso says where its loop starts");
   if (end.kind == Kind::colony && result == "halted" && !loop_start) {
-    reject("", "loop_start", fmt::format("missing: a halted trace ends in a terminal configuration, which repeats "
-                                         "(loop_start {})",
-                                         n));
+    reject("", "loop_start",
+           fmt::format("missing: a halted trace ends in a terminal configuration, which repeats "
+                       "(loop_start {})",
+                       n));
   }
   if (loop_start && *loop_start == n) {
     if (!end.terminal) {
@@ -484,18 +497,20 @@ std::optional<std::uint64_t> check_trace_end(const nlohmann::json& trace, const 
   } else if (loop_start) {
     if (end.states[*loop_start] != end.states[n]) {
       reject(at, "loop_start",
-             fmt::format("the loop does not close: the {} after {} {} is\n  {}\nnot the last one\n  {}", state, end.unit,
-                         *loop_start, end.states[*loop_start], end.states[n]));
+             fmt::format("the loop does not close: the {} after {} {} is\n  {}\nnot the last one\n  {}", state,
+                         end.unit, *loop_start, end.states[*loop_start], end.states[n]));
     }
     if (result != "lasso") {
-      reject(at, "result", fmt::format("the trace claims '{}' but it ends in a loop back to {} {}: 'lasso'", result,
-                                       end.unit, *loop_start));
+      reject(at, "result",
+             fmt::format("the trace claims '{}' but it ends in a loop back to {} {}: 'lasso'", result, end.unit,
+                         *loop_start));
     }
   }
   if (end.kind == Kind::colony && !end.error && loop_start && *loop_start == n && result != "halted") {
-    reject(at, "result", fmt::format("the trace claims '{}' but its last configuration is terminal (no step applies) "
-                                     "and repeats: 'halted'",
-                                     result));
+    reject(at, "result",
+           fmt::format("the trace claims '{}' but its last configuration is terminal (no step applies) "
+                       "and repeats: 'halted'",
+                       result));
   }
   if (end.kind != Kind::colony && result == "halted" && loop_start && *loop_start != n) {
     reject(at, "result", "the trace claims 'halted' but loops back before its end");
@@ -503,7 +518,8 @@ std::optional<std::uint64_t> check_trace_end(const nlohmann::json& trace, const 
   // final
   const std::string final_text = trace_string(trace, "final", "");
   if (final_text != end.final_text) {
-    reject(at, "final", fmt::format("the trace says\n  {}\nbut the last {} is\n  {}", final_text, state, end.final_text));
+    reject(at, "final",
+           fmt::format("the trace says\n  {}\nbut the last {} is\n  {}", final_text, state, end.final_text));
   }
   // evidence: what the path claims to show
   if (trace.contains("evidence")) {
@@ -512,12 +528,22 @@ std::optional<std::uint64_t> check_trace_end(const nlohmann::json& trace, const 
     const EvidenceClaim claim = evidence_claim(what);
     const std::string says = fmt::format("'{}'", what);
     if (claim.halted && !end.halted) reject(at, "evidence", fmt::format("{}, but {}", says, end.why_not_halted));
-    if (claim.error && !end.error) reject(at, "evidence", fmt::format("{}, but the last {} is no error state", says, state));
+    if (claim.error && !end.error)
+      reject(at, "evidence", fmt::format("{}, but the last {} is no error state", says, state));
     if ((claim.terminal || claim.halted) && !(loop_start && *loop_start == n && end.terminal)) {
-      reject(at, "evidence",
-             fmt::format("{}, but the trace does not end in a terminal {} that repeats (loop_start {})", says, state, n));
+      reject(
+          at, "evidence",
+          fmt::format("{}, but the trace does not end in a terminal {} that repeats (loop_start {})", says, state, n));
     }
-    if (claim.lasso && !loop_start) reject(at, "evidence", fmt::format("{}, but the trace has no loop_start", says));
+    // A lasso without loop_start (the SMT engine's): the last state repeats an earlier one, or is terminal.
+    if (claim.lasso && !loop_start && !end.terminal &&
+        std::find(end.states.begin(), end.states.end() - 1, end.states.back()) == end.states.end() - 1) {
+      reject(
+          at, "evidence",
+          fmt::format("{}, but the trace has no loop_start, and its last {} repeats no earlier one and is not terminal "
+                      "({})",
+                      says, state, end.why_not_terminal));
+    }
     if (claim.initial && n != 0) {
       reject(at, "evidence", fmt::format("{}, but the trace has {}", says, steps_plural(n, end.unit)));
     }

@@ -64,7 +64,7 @@ std::string trace_string(const nlohmann::json& object, std::string_view key, con
 std::uint64_t trace_count(const nlohmann::json& object, std::string_view key, const std::string& where,
                           std::uint64_t max, std::string_view field = {});
 std::uint64_t trace_value_count(const nlohmann::json& value, const std::string& where, std::string_view field,
-                          std::uint64_t max);
+                                std::uint64_t max);
 /// Refuses an object that is not an object or has a field outside `allowed`.
 void trace_fields_only(const nlohmann::json& object, std::initializer_list<std::string_view> allowed,
                        const std::string& where, std::string_view field = {});
@@ -101,13 +101,13 @@ void require_same(const nlohmann::json& trace, const nlohmann::json& derived, co
 /// What a trace's `evidence` says its path shows, as far as the trace alone
 /// can confirm it (the texts xpmc's engines write: docs/json.md).
 struct EvidenceClaim {
-  bool halted = false;     // ends in a halted state
-  bool error = false;      // ends in an error state
-  bool terminal = false;   // ends in a terminal state, which repeats (loop_start = the number of steps)
-  bool lasso = false;      // has a loop
-  bool initial = false;    // no step at all
+  bool halted = false;    // ends in a halted state
+  bool error = false;     // ends in an error state
+  bool terminal = false;  // ends in a terminal state, which repeats (loop_start = the number of steps)
+  bool lasso = false;     // has a loop
+  bool initial = false;   // no step at all
   std::uint64_t at_least_steps = 0;
-  std::string count_word;  // "where WORD is N" or "where WORD passes the count bound B"
+  std::string count_word;                    // "where WORD is N" or "where WORD passes the count bound B"
   std::optional<std::uint64_t> count_value;  // N
   std::optional<std::uint64_t> count_bound;  // B (nothing in a trace that does not say it)
 };

@@ -99,14 +99,16 @@ const char* const kSender = R"(pswarm = {
 )";
 
 // Two followers running kSender; robot 1 hears robot 0.
-const char* const kPair = "name = \"two followers, 1 hears 0\"\n"
-                          "links = [[0, 1]]\n"
-                          "[[robot]]\nrole = \"follower\"\n"
-                          "[[robot]]\nrole = \"follower\"\n";
+const char* const kPair =
+    "name = \"two followers, 1 hears 0\"\n"
+    "links = [[0, 1]]\n"
+    "[[robot]]\nrole = \"follower\"\n"
+    "[[robot]]\nrole = \"follower\"\n";
 
 // Two agents both taking the only x: the second one errs at step 1.
-const char* const kRace = "pi = {\n    A = {a, x};\n    e = e;\n    f = f;\n    n = 1;\n    env = {x};\n    B = {p, q};\n"
-                          "    p = ({a}; < a<->x >);\n    q = ({a}; < a<->x >);\n}\n";
+const char* const kRace =
+    "pi = {\n    A = {a, x};\n    e = e;\n    f = f;\n    n = 1;\n    env = {x};\n    B = {p, q};\n"
+    "    p = ({a}; < a<->x >);\n    q = ({a}; < a<->x >);\n}\n";
 
 // The deadlock of lulu_pcol_sim__input_wait_signal: 81 steps to a halted configuration.
 json wait_signal_deadlock(const std::filesystem::path& dir) {
@@ -132,23 +134,27 @@ TEST(Hardening, Item2_CutDeadlockTraceIsRefused) {
   // cut to 40 of its 81 steps, and to none: still claiming 'halted'
   json cut = trace;
   cut["steps"].erase(cut["steps"].begin() + 40, cut["steps"].end());
-  expect_refused(model, cut, dir, "step 40: result: the trace claims 'halted' but agent 'AG_command' can still apply program 1");
+  expect_refused(model, cut, dir,
+                 "step 40: result: the trace claims 'halted' but agent 'AG_command' can still apply program 1");
   json none = trace;
   none["steps"] = json::array();
-  expect_refused(model, none, dir, "step 0: result: the trace claims 'halted' but agent 'AG_command' can still apply program 1");
+  expect_refused(model, none, dir,
+                 "step 0: result: the trace claims 'halted' but agent 'AG_command' can still apply program 1");
   // ... made consistent but for the evidence: a path (no loop) ending after step 40
   cut["result"] = "path";
   cut.erase("loop_start");
   cut["final"] = cut["steps"].back()["configuration"];
-  expect_refused(model, cut, dir,
-                 "step 40: evidence: 'a shortest path to a halted state (no agent can act)', but agent 'AG_command' can "
-                 "still apply program 1");
+  expect_refused(
+      model, cut, dir,
+      "step 40: evidence: 'a shortest path to a halted state (no agent can act)', but agent 'AG_command' can "
+      "still apply program 1");
   // the whole path, called a path: its evidence says it ends in a halted state, which repeats
   json path = trace;
   path["result"] = "path";
   path.erase("loop_start");
-  expect_refused(model, path, dir, "step 81: evidence: 'a shortest path to a halted state (no agent can act)', but the "
-                                   "trace does not end in a terminal configuration that repeats (loop_start 81)");
+  expect_refused(model, path, dir,
+                 "step 81: evidence: 'a shortest path to a halted state (no agent can act)', but the "
+                 "trace does not end in a terminal configuration that repeats (loop_start 81)");
   // halted without loop_start, and a halted state called a lasso
   json halted = trace;
   halted.erase("loop_start");
@@ -177,8 +183,9 @@ TEST(Hardening, Item2_LoopStartIsChecked) {
     json t = colony;
     t["loop_start"] = bad;
     expect_refused(generic, t, dir,
-                   "loop_start: " + bad.dump() + " is not a position in the trace: it has 2 steps, so loop_start is 0 (the "
-                   "initial configuration) to 2");
+                   "loop_start: " + bad.dump() +
+                       " is not a position in the trace: it has 2 steps, so loop_start is 0 (the "
+                       "initial configuration) to 2");
   }
   json wrong = colony;
   wrong["loop_start"] = 0;
@@ -191,6 +198,27 @@ TEST(Hardening, Item2_LoopStartIsChecked) {
   json path = colony;
   path["result"] = "path";
   expect_refused(generic, path, dir, "loop_start: a path has no loop");
+
+  // the SMT engine's lasso has no loop_start: its last configuration repeats an earlier one
+  o.engine = "smt";
+  o.depth = 8;
+  o.properties = {"AF halted"};
+  traces = verify_traces(o, dir / "smt");
+  ASSERT_EQ(traces.size(), 1u);
+  const json smt = traces.begin()->second;
+  ASSERT_EQ(smt["evidence"],
+            "a path on which the response never comes (a lasso: its last configuration repeats an earlier one, or is "
+            "terminal)");
+  ASSERT_FALSE(smt.contains("loop_start"));
+  ASSERT_EQ(smt["steps"].size(), 2u);
+  EXPECT_EQ(replay(generic, smt, dir, "genuine.json").code, xpmc::cli::kExitHolds);
+  json cut = smt;
+  cut["steps"].erase(cut["steps"].end() - 1);
+  cut["final"] = cut["steps"].back()["configuration"];
+  expect_refused(generic, cut, dir,
+                 "step 1: evidence: 'a path on which the response never comes (a lasso: its last configuration repeats "
+                 "an earlier one, or is terminal)', but the trace has no loop_start, and its last configuration repeats "
+                 "no earlier one and is not terminal");
 
   // a robot's lasso: the light follower that never turns green in the dark
   const std::string follower = example("light_follower.lulu");
@@ -210,6 +238,12 @@ TEST(Hardening, Item2_LoopStartIsChecked) {
     t["loop_start"] = bad;
     expect_refused(follower, t, dir, "loop_start: " + bad.dump() + " is not a position in the trace: it has 10 ticks");
   }
+  json empty = robot;
+  empty["profile"] = "";  // not the built-in profile by another name
+  expect_refused(follower, empty, dir, "profile: empty: it is \"kilobot\" (the built-in profile) or a profile file");
+  empty = robot;
+  empty["scenario"] = "";
+  expect_refused(follower, empty, dir, "scenario: empty: it is a scenario file, or null for free inputs");
   wrong = robot;
   wrong["loop_start"] = 4;
   expect_refused(follower, wrong, dir, "tick 10: loop_start: the loop does not close: the state after tick 4 is");
@@ -222,11 +256,13 @@ TEST(Hardening, Item2_FinalAndEvidenceAreCompared) {
   const json trace = wait_signal_deadlock(dir);
   json t = trace;
   t["final"] = trace["steps"][79]["configuration"];
-  expect_refused(model, t, dir, "step 81: final: the trace says\n  " + trace["steps"][79]["configuration"].get<std::string>());
+  expect_refused(model, t, dir,
+                 "step 81: final: the trace says\n  " + trace["steps"][79]["configuration"].get<std::string>());
   t = trace;
   t["evidence"] = "a shortest path to an error state (a rule found its object missing)";
-  expect_refused(model, t, dir, "step 81: evidence: 'a shortest path to an error state (a rule found its object missing)', "
-                                "but the last configuration is no error state");
+  expect_refused(model, t, dir,
+                 "step 81: evidence: 'a shortest path to an error state (a rule found its object missing)', "
+                 "but the last configuration is no error state");
   t["evidence"] = "the initial configuration";
   expect_refused(model, t, dir, "step 81: evidence: 'the initial configuration', but the trace has 81 steps");
   t["evidence"] = "";
@@ -249,9 +285,10 @@ TEST(Hardening, Item2_FinalAndEvidenceAreCompared) {
   t = bound;
   t["steps"].erase(t["steps"].end() - 1);
   t["final"] = t["steps"].back()["state"];
-  expect_refused(segregation, t, dir, ": evidence: 'a shortest path to a state where robot 2: the count of R in "
-                                      "in_global_env passes the count bound 4', but robot 2: the count of R in "
-                                      "in_global_env is 4 in the last state, within the bound");
+  expect_refused(segregation, t, dir,
+                 ": evidence: 'a shortest path to a state where robot 2: the count of R in "
+                 "in_global_env passes the count bound 4', but robot 2: the count of R in "
+                 "in_global_env is 4 in the last state, within the bound");
   t = bound;
   t["evidence"] = "a shortest path to a state where robot 2: the count of R in in_global_env is 9";
   expect_refused(segregation, t, dir, "robot 2: the count of R in in_global_env is 5 in the last state");
@@ -272,8 +309,9 @@ TEST(Hardening, Item2_FinalAndEvidenceAreCompared) {
   expect_refused(follower, t, dir, "tick 10: final: the trace says");
   t = robot;
   t["evidence"] = "a terminal state, which repeats";
-  expect_refused(follower, t, dir, "tick 10: evidence: 'a terminal state, which repeats', but the trace does not end in a "
-                                   "terminal state that repeats (loop_start 10)");
+  expect_refused(follower, t, dir,
+                 "tick 10: evidence: 'a terminal state, which repeats', but the trace does not end in a "
+                 "terminal state that repeats (loop_start 10)");
 }
 
 TEST(Hardening, Item2_RobotTickLedMotionSentAreCompared) {
@@ -290,18 +328,21 @@ TEST(Hardening, Item2_RobotTickLedMotionSentAreCompared) {
   ASSERT_EQ(robot["steps"][4]["motion"], "left");
   json t = robot;
   t["steps"][4]["led"] = "green";
-  expect_refused(follower, t, dir, "tick 5: led: the trace says 'green', but the ticks that lead to the recorded state have 'red'");
+  expect_refused(follower, t, dir,
+                 "tick 5: led: the trace says 'green', but the ticks that lead to the recorded state have 'red'");
   t = robot;
   t["steps"][4]["motion"] = "right";
-  expect_refused(follower, t, dir, "tick 5: motion: the trace says 'right', but the ticks that lead to the recorded state have 'left'");
+  expect_refused(follower, t, dir,
+                 "tick 5: motion: the trace says 'right', but the ticks that lead to the recorded state have 'left'");
   t["steps"][4]["motion"] = "sideways";
   expect_refused(follower, t, dir, "tick 5: motion: 'sideways' is no motion");
   // the light sensor's answer, and the configuration
   ASSERT_EQ(robot["steps"][1]["answers"], json::parse(R"([{"agent": "light_sensor", "response": "l_S"}])"));
   t = robot;
   t["steps"][1]["answers"][0]["response"] = "l_B";
-  expect_refused(follower, t, dir, "tick 2: answers: the trace says [{\"agent\":\"light_sensor\",\"response\":\"l_B\"}], but the "
-                                   "ticks that lead to the recorded state have [{\"agent\":\"light_sensor\",\"response\":\"l_S\"}]");
+  expect_refused(follower, t, dir,
+                 "tick 2: answers: the trace says [{\"agent\":\"light_sensor\",\"response\":\"l_B\"}], but the "
+                 "ticks that lead to the recorded state have [{\"agent\":\"light_sensor\",\"response\":\"l_S\"}]");
   t = robot;
   t["steps"][2]["configuration"] = robot["steps"][1]["configuration"];
   expect_refused(follower, t, dir, "tick 3: configuration: the trace says");
@@ -311,8 +352,9 @@ TEST(Hardening, Item2_RobotTickLedMotionSentAreCompared) {
   expect_refused(follower, t, dir, "tick 3: choices[0].program: 3.5 is not a program number (an integer)");
   t = robot;
   t["steps"][4]["choices"].push_back(robot["steps"][4]["choices"][0]);
-  expect_refused(follower, t, dir, "tick 5: choices[3].agent: agent 'command' of colony 'pi_light' is chosen twice (also in "
-                                   "choices[0])");
+  expect_refused(follower, t, dir,
+                 "tick 5: choices[3].agent: agent 'command' of colony 'pi_light' is chosen twice (also in "
+                 "choices[0])");
 
   // sent: a robot that broadcasts M from tick 3 on
   const std::string sender = xpmc::testing::write(dir, "sender.lulu", kSender);
@@ -328,10 +370,12 @@ TEST(Hardening, Item2_RobotTickLedMotionSentAreCompared) {
   EXPECT_EQ(replay(sender, sends, dir, "genuine.json").code, xpmc::cli::kExitHolds);
   t = sends;
   t["steps"][2]["sent"] = json::array();
-  expect_refused(sender, t, dir, "tick 3: sent: the trace says [], but the ticks that lead to the recorded state have [\"M\"]");
+  expect_refused(sender, t, dir,
+                 "tick 3: sent: the trace says [], but the ticks that lead to the recorded state have [\"M\"]");
   t = sends;
   t["steps"][1]["sent"] = json::array({"M"});
-  expect_refused(sender, t, dir, "tick 2: sent: the trace says [\"M\"], but the ticks that lead to the recorded state have []");
+  expect_refused(sender, t, dir,
+                 "tick 2: sent: the trace says [\"M\"], but the ticks that lead to the recorded state have []");
   t["steps"][1]["sent"] = json::array({"X"});
   expect_refused(sender, t, dir, "tick 2: sent[0]: 'X' is no object of the colony");
   t = sends;
@@ -357,7 +401,9 @@ TEST(Hardening, Item2_RobotTickLedMotionSentAreCompared) {
   expect_refused(halting, t, dir, "tick 1: result: the trace claims 'halted' but the robot has not halted");
   t = halted;
   t["steps"][1]["status"] = "finished";
-  expect_refused(halting, t, dir, "tick 2: status: the trace says 'finished', but the ticks that lead to the recorded state have 'halted'");
+  expect_refused(
+      halting, t, dir,
+      "tick 2: status: the trace says 'finished', but the ticks that lead to the recorded state have 'halted'");
   t = halted;
   t["result"] = "path";
   t.erase("loop_start");
@@ -387,7 +433,8 @@ TEST(Hardening, Item2_SwarmHeardIsCheckedAgainstTheTopology) {
 
   json t = crowd;
   t["steps"][0]["heard"].push_back({0, 1});
-  expect_refused(segregation, t, dir, "tick 1: heard[2]: [0, 1] is no link of the scenario (its links: [0, 2], [1, 2])");
+  expect_refused(segregation, t, dir,
+                 "tick 1: heard[2]: [0, 1] is no link of the scenario (its links: [0, 2], [1, 2])");
   t = crowd;
   t["steps"][0]["heard"].push_back({2, 2});
   expect_refused(segregation, t, dir, "tick 1: heard[2]: [2, 2] is a self-link: a robot does not hear itself");
@@ -400,8 +447,9 @@ TEST(Hardening, Item2_SwarmHeardIsCheckedAgainstTheTopology) {
   // hearing = "always": a link that carries a message cannot go unheard
   t = crowd;
   t["steps"][0]["heard"] = json::parse("[[0, 2]]");
-  expect_refused(segregation, t, dir, "tick 1: heard: the trace says [[0,2]], but the ticks that lead to the recorded state "
-                                      "have [[0,2],[1,2]] (hearing = \"always\"");
+  expect_refused(segregation, t, dir,
+                 "tick 1: heard: the trace says [[0,2]], but the ticks that lead to the recorded state "
+                 "have [[0,2],[1,2]] (hearing = \"always\"");
   t = crowd;
   t["steps"][1]["robots"][0]["robot"] = 99;
   expect_refused(segregation, t, dir, "tick 2: robots[0].robot: the scenario has no robot 99 (it has robots 0 to 2)");
@@ -409,8 +457,9 @@ TEST(Hardening, Item2_SwarmHeardIsCheckedAgainstTheTopology) {
   expect_refused(segregation, t, dir, "tick 2: robots[0].robot: robot 0 is a leader: it has no tick");
   t = crowd;
   t["steps"][1]["robots"][0]["received"] = json::array({"R", "R", "R"});
-  expect_refused(segregation, t, dir, "tick 2: robot 2: received: the trace says [\"R\",\"R\",\"R\"], but the ticks that lead "
-                                      "to the recorded state have [\"R\",\"R\"]");
+  expect_refused(segregation, t, dir,
+                 "tick 2: robot 2: received: the trace says [\"R\",\"R\",\"R\"], but the ticks that lead "
+                 "to the recorded state have [\"R\",\"R\"]");
   t = crowd;
   t["steps"][3]["robots"][0]["led"] = "blue";
   expect_refused(segregation, t, dir, "tick 4: robot 2: led: the trace says 'blue'");
@@ -435,19 +484,22 @@ TEST(Hardening, Item2_SwarmHeardIsCheckedAgainstTheTopology) {
   // robot 0 sends nothing before tick 3: its link carries no message then
   t = pair;
   t["steps"][2]["heard"] = json::parse("[[0, 1]]");
-  expect_refused(sender, t, dir, "tick 3: heard: the trace says [[0,1]], but the ticks that lead to the recorded state have []");
+  expect_refused(sender, t, dir,
+                 "tick 3: heard: the trace says [[0,1]], but the ticks that lead to the recorded state have []");
   t = pair;
   t["steps"][2]["robots"][1]["received"] = json::array({"M"});
   expect_refused(sender, t, dir, "tick 3: robot 1: received: the trace says [\"M\"]");
   // what robot 1 receives is what robot 0 sent: one M
   t = pair;
   t["steps"][3]["robots"][1]["received"] = json::array({"M", "M"});
-  expect_refused(sender, t, dir, "tick 4: robot 1: received: the trace says [\"M\",\"M\"], but the ticks that lead to the "
-                                 "recorded state have [\"M\"]");
+  expect_refused(sender, t, dir,
+                 "tick 4: robot 1: received: the trace says [\"M\",\"M\"], but the ticks that lead to the "
+                 "recorded state have [\"M\"]");
   t = pair;
   t["steps"][3]["robots"][0]["sent"] = json::array();
-  expect_refused(sender, t, dir, "tick 4: robot 0: sent: the trace says [], but the ticks that lead to the recorded state "
-                                 "have [\"M\"]");
+  expect_refused(sender, t, dir,
+                 "tick 4: robot 0: sent: the trace says [], but the ticks that lead to the recorded state "
+                 "have [\"M\"]");
   t = pair;
   t["steps"][3]["heard"] = json::parse("[[1, 0]]");
   expect_refused(sender, t, dir, "tick 4: heard[0]: [1, 0] is no link of the scenario (its links: [0, 1])");
@@ -461,12 +513,14 @@ TEST(Hardening, Item2_ChoicesMustBeIntegersInRangeAndUnique) {
   ASSERT_EQ(trace["steps"][3]["choices"].size(), 2u);
   json t = trace;
   t["steps"][3]["choices"].push_back(trace["steps"][3]["choices"][0]);
-  expect_refused(model, t, dir, "step 4: choices[2].agent: agent 'AG_command' of colony 'xp_minus_straight' is chosen twice "
-                                "(also in choices[0])");
+  expect_refused(model, t, dir,
+                 "step 4: choices[2].agent: agent 'AG_command' of colony 'xp_minus_straight' is chosen twice "
+                 "(also in choices[0])");
   for (const json& bad : {json(1.5), json(4.0), json("4"), json(true)}) {
     t = trace;
     t["steps"][3]["choices"][0]["program"] = bad;
-    expect_refused(model, t, dir, "step 4: choices[0].program: " + bad.dump() + " is not a program number (an integer)");
+    expect_refused(model, t, dir,
+                   "step 4: choices[0].program: " + bad.dump() + " is not a program number (an integer)");
   }
   t = trace;
   t["steps"][3]["choices"][0]["program"] = 99;
@@ -481,8 +535,9 @@ TEST(Hardening, Item2_ChoicesMustBeIntegersInRangeAndUnique) {
   t["steps"][3]["choices"][0]["alternatives"] = {1, 1};
   expect_refused(model, t, dir, "step 4: choices[0].alternatives[1]: rule 1 is listed twice");
   t["steps"][3]["choices"][0]["alternatives"] = {1};
-  expect_refused(model, t, dir, "step 4: choices[0].alternatives[0]: rule 1 of program 4 of agent 'AG_command' is no checking "
-                                "rule: it has no alternative");
+  expect_refused(model, t, dir,
+                 "step 4: choices[0].alternatives[0]: rule 1 of program 4 of agent 'AG_command' is no checking "
+                 "rule: it has no alternative");
   t = trace;
   t["steps"][3]["choices"][0]["alternatives"] = {1.5};
   expect_refused(model, t, dir, "step 4: choices[0].alternatives[0]: 1.5 is not a rule number (an integer)");
@@ -540,8 +595,9 @@ TEST(Hardening, Item2_SimulatedRunIsTheSeedsRun) {
   EXPECT_EQ(replay(race, p, dir, "genuine.json").code, xpmc::cli::kExitHolds);
   json t = p;
   t["seed"] = 3;
-  expect_refused(race, t, dir, "step 1: choices: seed 3 draws another step here: q runs program 1, where the trace has p "
-                               "runs program 1");
+  expect_refused(race, t, dir,
+                 "step 1: choices: seed 3 draws another step here: q runs program 1, where the trace has p "
+                 "runs program 1");
   t = p;
   t["result"] = "step-limit";
   expect_refused(race, t, dir, "step 1: result: the trace claims 'step-limit' but has 1 of its 100 steps");
@@ -592,6 +648,9 @@ TEST(Hardening, Item2_GenuineTracesStillReplay) {
   runs.push_back({"pswarm", options(corpus("lulu_pcol_sim__input_pswarm"), "deadlock_free; EF halted"), 0});
   runs.push_back({"formal", options(corpus("lulu_pcol_sim__input_generic"), "AF error; EG !error"), 0});
   runs.back().options.mode = "formal";
+  runs.push_back({"smt", options(corpus("lulu_pcol_sim__input_generic"), "AF halted; EF error; deadlock_free"), 0});
+  runs.back().options.engine = "smt";
+  runs.back().options.depth = 8;
   runs.push_back({"race", options(xpmc::testing::write(dir, "race.lulu", kRace), "no_error"), 1});
   runs.push_back({"robot", options(example("light_follower.lulu"), "AF led == green; reachable led == red"), 0});
   runs.back().options.robot = true;

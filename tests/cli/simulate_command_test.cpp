@@ -193,8 +193,9 @@ TEST(SimulateCommand, TamperedTraceFailsNamingTheStep) {
   path = write_temp("tampered_configuration.json", wrong_configuration.dump());
   r = simulate({.file = file, .replay = path.string()});
   EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
-  EXPECT_TRUE(contains(r.err, "step 1: configuration: the trace says\n  pi{AG_1: f l_p | env: f*2}\nbut the step gives\n  "
-                              "pi{AG_1: f l_p | env: f*3}"))
+  EXPECT_TRUE(contains(r.err,
+                       "step 1: configuration: the trace says\n  pi{AG_1: f l_p | env: f*2}\nbut the step gives\n  "
+                       "pi{AG_1: f l_p | env: f*3}"))
       << r.err;
 
   // An agent idle although it could act.
