@@ -45,6 +45,6 @@ add_test(NAME cli.diff_fsm_file_builtin_exits_0 COMMAND ${CMAKE_COMMAND} -DCMD=$
 add_test(NAME cli.diff_unknown_fsm_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
          -DARGS=diff|fsm:segregation|fsm:nosuch -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 # compiled on its own in unity builds (XPMC_UNITY): helpers whose names other test files use too
-xpmc_test(cli_test SOURCES check_command_test.cpp diff_command_test.cpp output_file_test.cpp render_command_test.cpp
-                          replay_test.cpp report_command_test.cpp simulate_command_test.cpp
-                            verify_smt_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+set_source_files_properties(output_file_test.cpp replay_test.cpp report_command_test.cpp simulate_command_test.cpp
+                            verify_command_test.cpp verify_robot_test.cpp verify_smt_test.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
