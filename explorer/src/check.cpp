@@ -21,6 +21,7 @@ std::string_view to_string(Verdict verdict) noexcept {
 namespace {
 
 using Bits = std::vector<bool>;
+__extension__ typedef __int128 Int128;
 constexpr std::uint64_t kInfinite = std::numeric_limits<std::uint64_t>::max();
 
 // Atoms the checker answers from the graph itself rather than the system.
@@ -639,7 +640,11 @@ class Evaluator {
     return out;
   }
 
-  std::int64_t integer(const Node& node, std::span<const std::uint32_t> words) const {
+  // Property arithmetic is exact (docs/properties.md, "Atoms and terms"):
+  // in 128 bits, which no term can leave. A literal and an atom are 64-bit
+  // values, and a term has fewer than 2^32 of them (the lexer reads 32-bit
+  // offsets), so every sum and difference stays below 2^96 in magnitude.
+  Int128 integer(const Node& node, std::span<const std::uint32_t> words) const {
     switch (node.op) {
       case Op::integer: return node.value;
       case Op::add: return integer(node.args[0], words) + integer(node.args[1], words);

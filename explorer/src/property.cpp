@@ -169,8 +169,9 @@ std::string Parser::describe(const Token& t) {
   return "?";
 }
 
-// Integers are non-negative and fit in 63 bits, bounds and limits included,
-// so that every engine can add to them without overflow worries.
+// Integers are non-negative and fit in 63 bits, bounds and limits included.
+// (Sums of them are exact in every engine: see check.cpp and smt's
+// formula.cpp.)
 std::int64_t Parser::integer_value(const Token& t) {
   std::int64_t value = 0;
   const auto [ptr, ec] = std::from_chars(t.text.data(), t.text.data() + t.text.size(), value);

@@ -20,7 +20,8 @@ namespace xpmc::smt::detail {
 
 /// The count theory: integers, or 8-bit vectors with unsigned comparisons.
 /// Sums that may pass a count's range (joint needs) are taken wide: 16
-/// bits. Property terms are integers, or 32-bit signed vectors.
+/// bits. Atoms of properties are integers, or vectors of 32 bits read
+/// unsigned; property arithmetic on them is exact (formula.cpp).
 class Counts {
  public:
   Counts(z3::context& ctx, Theory theory) : ctx_(ctx), theory_(theory) {}
@@ -38,11 +39,10 @@ class Counts {
   z3::expr wide(const z3::expr& x) const { return bv() ? z3::zext(x, 8) : x; }
   z3::expr wide_lit(std::uint64_t v) const { return bv() ? ctx_.bv_val(v, 16) : ctx_.int_val(v); }
   z3::expr wide_le(const z3::expr& a, const z3::expr& b) const { return bv() ? z3::ule(a, b) : a <= b; }
-  /// a count as a property term, and a literal term
+  /// a count as the value of a property's atom, and a constant atom (a
+  /// symbol, a flag, a leader's count: small and never negative)
   z3::expr term(const z3::expr& x) const { return bv() ? z3::zext(x, 24) : x; }
   z3::expr term_lit(std::int64_t v) const { return bv() ? ctx_.bv_val(v, 32) : ctx_.int_val(v); }
-  z3::expr term_lt(const z3::expr& a, const z3::expr& b) const { return bv() ? z3::slt(a, b) : a < b; }
-  z3::expr term_le(const z3::expr& a, const z3::expr& b) const { return bv() ? z3::sle(a, b) : a <= b; }
   /// The value of a count in a model, as a number.
   std::uint64_t value(const z3::model& m, const z3::expr& x) const;
 

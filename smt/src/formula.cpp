@@ -13,16 +13,39 @@ using explorer::Op;
 
 namespace {
 
+// Property arithmetic is exact (docs/properties.md, "Atoms and terms"), in
+// both theories. Every bound on a term's value below is far inside 128 bits:
+// a literal is below 2^63, an atom (a count or an observable, at most 32 bits
+// wide) below 2^32, and a term has fewer than 2^32 leaves (the lexer reads
+// 32-bit offsets), so no term passes 2^95 in magnitude.
+__extension__ typedef __int128 Int128;
+
+// The fewest bits of a two's complement vector that holds every value of lo..hi.
+unsigned signed_bits(Int128 lo, Int128 hi) {
+  unsigned w = 1;
+  while (w < 127) {
+    const Int128 top = (static_cast<Int128>(1) << (w - 1)) - 1;
+    if (lo >= -top - 1 && hi <= top) break;
+    ++w;
+  }
+  return w;
+}
+
 class Translator {
  public:
   Translator(const Symbolic& sys, const Sym& s, model::Diagnostics* d) : sys_(sys), s_(s), d_(d) {}
 
   // A formula: an integer term means "> 0".
   std::optional<z3::expr> formula(const Expr& e) {
+    if (e.op == Op::integer || e.op == Op::add || e.op == Op::sub) {
+      auto n = num(e);
+      if (!n) return std::nullopt;
+      return compare(Op::gt, *n, literal(0));
+    }
     auto t = bind(e);
     if (!t) return std::nullopt;
     if (t->is_bool()) return t;
-    return sys_.counts().term_lt(sys_.counts().term_lit(0), *t);
+    return compare(Op::gt, atom_num(*t), literal(0));
   }
 
  private:
@@ -30,14 +53,57 @@ class Translator {
     if (d_) d_->error(code, e.range, std::move(message));
   }
 
-  std::optional<z3::expr> term(const Expr& e) {
-    auto t = bind(e);
-    if (!t) return std::nullopt;
-    if (t->is_bool()) {
-      error("property-type", e, fmt::format("'{}' is a formula where a number is expected", explorer::print(e)));
-      return std::nullopt;
+  // An integer term. With integers its value is the Int expression; with
+  // bit-vectors a signed vector wide enough for every value in lo..hi, so
+  // that no sum or difference wraps.
+  struct Num {
+    z3::expr e;
+    Int128 lo = 0, hi = 0;
+  };
+
+  unsigned width(const Num& n) const { return n.e.get_sort().bv_size(); }
+  z3::expr widen(const Num& n, unsigned w) const { return w > width(n) ? z3::sext(n.e, w - width(n)) : n.e; }
+
+  Num literal(std::int64_t v) const {
+    if (!sys_.counts().bv()) return Num{sys_.ctx().int_val(v), v, v};
+    return Num{sys_.ctx().bv_val(v, signed_bits(v, v)), v, v};
+  }
+  // An atom's value: an Int, or a bit-vector read unsigned (counts and
+  // observables are never negative).
+  Num atom_num(const z3::expr& t) const {
+    if (!sys_.counts().bv()) return Num{t, 0, 0};
+    const unsigned w = t.get_sort().bv_size();
+    return Num{z3::zext(t, 1), 0, (static_cast<Int128>(1) << w) - 1};
+  }
+  Num arith(Op op, const Num& a, const Num& b) const {
+    if (!sys_.counts().bv()) return Num{op == Op::add ? a.e + b.e : a.e - b.e, 0, 0};
+    const Int128 lo = op == Op::add ? a.lo + b.lo : a.lo - b.hi;
+    const Int128 hi = op == Op::add ? a.hi + b.hi : a.hi - b.lo;
+    const unsigned w = std::max({width(a), width(b), signed_bits(lo, hi)});
+    const z3::expr x = widen(a, w), y = widen(b, w);
+    return Num{op == Op::add ? x + y : x - y, lo, hi};
+  }
+
+  std::optional<Num> num(const Expr& e) {
+    switch (e.op) {
+      case Op::integer: return literal(e.value);
+      case Op::add:
+      case Op::sub: {
+        auto a = num(e.args.at(0));
+        auto b = num(e.args.at(1));
+        if (!a || !b) return std::nullopt;
+        return arith(e.op, *a, *b);
+      }
+      default: {
+        auto t = bind(e);
+        if (!t) return std::nullopt;
+        if (t->is_bool()) {
+          error("property-type", e, fmt::format("'{}' is a formula where a number is expected", explorer::print(e)));
+          return std::nullopt;
+        }
+        return atom_num(*t);
+      }
     }
-    return t;
   }
 
   std::optional<z3::expr> builtin(const std::string& name) {
@@ -49,17 +115,14 @@ class Translator {
     return std::nullopt;
   }
 
+  // A formula, or an atom's value (an integer term, which num() reads).
   std::optional<z3::expr> bind(const Expr& e) {
-    const Counts& c = sys_.counts();
     z3::context& ctx = sys_.ctx();
     switch (e.op) {
       case Op::integer:
-        if (c.bv() && (e.value > 0x7fffffffLL || e.value < -0x80000000LL)) {
-          error("property-value", e,
-                fmt::format("{} is out of the bit-vector engine's term range (32-bit signed)", e.value));
-          return std::nullopt;
-        }
-        return c.term_lit(e.value);
+      case Op::add:
+      case Op::sub:
+        return formula(e);
       case Op::truth:
         return ctx.bool_val(e.value != 0);
       case Op::name:
@@ -67,13 +130,6 @@ class Translator {
         [[fallthrough]];
       case Op::count:
         return sys_.atom(e, s_, d_);
-      case Op::add:
-      case Op::sub: {
-        auto a = term(e.args.at(0));
-        auto b = term(e.args.at(1));
-        if (!a || !b) return std::nullopt;
-        return e.op == Op::add ? *a + *b : *a - *b;
-      }
       case Op::eq:
       case Op::ne: {
         if (auto st = status_test(e)) return e.op == Op::eq ? *st : !*st;
@@ -85,8 +141,8 @@ class Translator {
       case Op::gt:
       case Op::ge: {
         if (auto sides = symbol_sides(e)) return compare(e.op, sides->first, sides->second);
-        auto a = term(e.args.at(0));
-        auto b = term(e.args.at(1));
+        auto a = num(e.args.at(0));
+        auto b = num(e.args.at(1));
         if (!a || !b) return std::nullopt;
         return compare(e.op, *a, *b);
       }
@@ -115,15 +171,23 @@ class Translator {
     }
   }
 
-  z3::expr compare(Op op, const z3::expr& a, const z3::expr& b) const {
-    const Counts& c = sys_.counts();
+  // Exact comparisons: with bit-vectors both sides sign-extended to a width
+  // that holds each.
+  z3::expr compare(Op op, const Num& a, const Num& b) const {
+    z3::expr x = a.e, y = b.e;
+    const bool bv = sys_.counts().bv();
+    if (bv) {
+      const unsigned w = std::max(width(a), width(b));
+      x = widen(a, w);
+      y = widen(b, w);
+    }
     switch (op) {
-      case Op::eq: return a == b;
-      case Op::ne: return a != b;
-      case Op::lt: return c.term_lt(a, b);
-      case Op::le: return c.term_le(a, b);
-      case Op::gt: return c.term_lt(b, a);
-      default: return c.term_le(b, a);
+      case Op::eq: return x == y;
+      case Op::ne: return x != y;
+      case Op::lt: return bv ? z3::slt(x, y) : x < y;
+      case Op::le: return bv ? z3::sle(x, y) : x <= y;
+      case Op::gt: return bv ? z3::slt(y, x) : x > y;
+      default: return bv ? z3::sle(y, x) : x >= y;
     }
   }
 
@@ -133,7 +197,7 @@ class Translator {
   }
 
   // `led == red`: a plain name beside an enumerated observable is one of its symbols.
-  std::optional<std::pair<z3::expr, z3::expr>> symbol_sides(const Expr& e) {
+  std::optional<std::pair<Num, Num>> symbol_sides(const Expr& e) {
     for (int side = 0; side < 2; ++side) {
       const Expr& t = e.args.at(static_cast<std::size_t>(side));
       const Expr& sym = e.args.at(static_cast<std::size_t>(1 - side));
@@ -142,9 +206,9 @@ class Translator {
       if (!value) continue;
       auto resolved = sys_.atom(t, s_, nullptr);
       if (!resolved) continue;
-      const z3::expr v = sys_.counts().term_lit(*value);
-      if (side == 0) return std::make_pair(*resolved, v);
-      return std::make_pair(v, *resolved);
+      const Num v = literal(*value);
+      if (side == 0) return std::make_pair(atom_num(*resolved), v);
+      return std::make_pair(v, atom_num(*resolved));
     }
     return std::nullopt;
   }

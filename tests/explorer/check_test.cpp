@@ -403,6 +403,30 @@ TEST(Ctl, UnknownAtomsAreLocatedErrors) {
   EXPECT_EQ(d.all()[2].code, "property-type");
 }
 
+// Issue 20, item 1: property arithmetic is exact. In 64 bits, 2^63 - 1 + 1
+// wrapped to -2^63 and made these invariants "hold"; their exact values
+// decide them now, on states whose counts are 1 (state 0) and 2 (state 1).
+TEST(Hardening, Item1_PropertyArithmeticDoesNotOverflow) {
+  const std::pair<const char*, Verdict> cases[] = {
+      {"invariant 9223372036854775807 + 1 < 0", Verdict::violated},
+      {"invariant LABEL[*] + 9223372036854775806 < 0", Verdict::violated},
+      {"invariant LABEL[*] + 9223372036854775806 <= 9223372036854775807", Verdict::violated},  // state 1: 2^63
+      {"reachable LABEL[*] + 9223372036854775806 == 9223372036854775807", Verdict::holds},    // state 0
+      {"invariant 0 - 9223372036854775807 - 1 < 0", Verdict::holds},                          // INT64_MIN
+      {"invariant 0 - 9223372036854775807 - LABEL[*] < 0 - 9223372036854775807", Verdict::holds},
+      {"invariant 0 - (0 - 9223372036854775807 - 1) > 9223372036854775807", Verdict::holds},  // -INT64_MIN
+      {"invariant 9223372036854775807 + 9223372036854775807 - 9223372036854775807 == 9223372036854775807",
+       Verdict::holds},
+      {"invariant 9223372036854775807 + 9223372036854775807 + LABEL[*] > 9223372036854775807 + 9223372036854775807",
+       Verdict::holds},
+      {"9223372036854775807 + 9223372036854775807 + 9223372036854775807", Verdict::holds},  // a term means > 0
+  };
+  for (const auto& [property, expected] : cases) {
+    xt::GraphSystem g({{1}, {0}}, {{"a"}, {"a", "b"}});
+    EXPECT_EQ(verdict_of(g, property), expected) << property;
+  }
+}
+
 // ---------------------------------------------------------------------------
 // counts_fit and the count bound, on the growing colony (explorer_testing.hpp).
 

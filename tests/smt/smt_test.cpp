@@ -430,6 +430,40 @@ TEST(SmtBmc, FindsTheCountThatReaches256AtTheExplorersDepth) {
   }
 }
 
+// Issue 20, item 1: property arithmetic is exact in both theories, as in the
+// explorer, even where the bit-vector counts are 8 bits wide (sums used to
+// be 32-bit vectors, and literals past 32 bits were refused).
+TEST(Hardening, Item1_PropertyArithmeticIsExactInBothTheories) {
+  auto r = xpmc::workload::load_text("pushers.lulu", eight_pushers());
+  const std::pair<const char*, ex::Verdict> cases[] = {
+      {"invariant 9223372036854775807 + 1 < 0", ex::Verdict::violated},
+      {"invariant env[x] + 9223372036854775806 < 0", ex::Verdict::violated},
+      {"invariant env[x] + 9223372036854775800 <= 9223372036854775807", ex::Verdict::violated},
+      {"reachable env[x] + 9223372036854775807 == 9223372036854775807 + 16", ex::Verdict::holds},
+      {"reachable 0 - env[x] - 9223372036854775807 - 1 == 0 - 9223372036854775807 - 17", ex::Verdict::holds},
+      {"reachable 0 - (0 - 9223372036854775807 - 1) == 9223372036854775807 + env[x] - 15", ex::Verdict::holds},
+      {"0 - (0 - 9223372036854775807 - 1) > 9223372036854775807", ex::Verdict::holds},
+      {"9223372036854775807 + 9223372036854775807 - 9223372036854775807 - 9223372036854775807 - 1 >= 0",
+       ex::Verdict::violated},
+  };
+  std::string text;
+  for (const auto& [property, expected] : cases) text += std::string(property) + ";\n";
+  const auto props = xt::parse_props(text);
+  for (Theory theory : {Theory::integer, Theory::bitvector}) {
+    xpmc::smt::Options o;
+    o.depth = 4;
+    o.theory = theory;
+    const auto v = both(*r->compiled, Mode::lulu, props, o);
+    expect_agree(v, std::string(xpmc::smt::to_string(theory)), o.depth);
+    ASSERT_EQ(v.smt.results.size(), std::size(cases));
+    for (std::size_t i = 0; i < std::size(cases); ++i) {
+      EXPECT_EQ(v.explicit_results[i].verdict, cases[i].second) << cases[i].first;
+      EXPECT_EQ(v.smt.results[i].verdict, cases[i].second)
+          << xpmc::smt::to_string(theory) << ": " << cases[i].first << ": " << v.smt.results[i].message;
+    }
+  }
+}
+
 // --- replay -----------------------------------------------------------------
 
 
