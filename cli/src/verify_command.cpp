@@ -198,8 +198,9 @@ Trace from_smt(const smt::Trace& t) {
 smt::Theory theory_of(const VerifyOptions& o) { return o.theory == "bv" ? smt::Theory::bitvector : smt::Theory::integer; }
 
 std::string smt_settings(const VerifyOptions& o) {
-  return fmt::format("bounded model checking to depth {} with {} counts{}{}", o.depth,
+  return fmt::format("bounded model checking to depth {} with {} counts{}{}{}", o.depth,
                      o.theory == "bv" ? "8-bit (uint8_t)" : "integer", o.induction ? ", k-induction" : "",
+                     o.rlimit > 0 ? fmt::format(", {} Z3 units per property", o.rlimit) : "",
                      o.query_time_limit > 0 ? fmt::format(", {} s per property", o.query_time_limit) : "");
 }
 
@@ -301,6 +302,12 @@ CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
   cmd->add_option("--query-time-limit", options.query_time_limit,
                   "SMT: seconds of solver time per property; past it the property is inconclusive")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--rlimit", options.rlimit,
+                  "SMT: Z3 resource units per property, all its checks together (0: none); deterministic, unlike "
+                  "the time limits: the same verdicts on every run");
+  cmd->add_option("--probe-rlimit", options.probe_rlimit,
+                  "SMT: Z3 resource units for the diameter probe, all depths together (0: none)")
+      ->capture_default_str();
   add_expansion_options(cmd, options.expansion);
   return cmd;
 }
@@ -597,6 +604,9 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     so.depth = options.depth;
     so.induction = options.induction;
     so.query_time_limit = options.query_time_limit;
+    so.time_limit = options.time_limit;
+    so.rlimit = options.rlimit;
+    so.probe_rlimit = options.probe_rlimit;
     g_interrupted.store(false);
     so.interrupt = &g_interrupted;
     const bool smt_progress = !options.no_progress && (options.progress_given || isatty(STDERR_FILENO));
@@ -643,6 +653,8 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
         smt_totals.depth = std::max(smt_totals.depth, report->depth);
         smt_totals.solver_calls += report->solver_calls;
         smt_totals.seconds += report->seconds;
+        smt_totals.rlimit_units += report->rlimit_units;
+        smt_totals.probe_rlimit_units += report->probe_rlimit_units;
       }
     } catch (const smt::InternalError& e) {
       std::signal(SIGINT, previous);
@@ -761,8 +773,10 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
                          run.context.scenario.empty() ? std::string("free inputs")
                                                       : fmt::format("scenario \"{}\"", setup->scenario.name));
     }
-    out << fmt::format("\nsmt: encoded {} to depth {}, {} solver calls in {:.3f} s\n", encoded_what,
-                       smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
+    out << fmt::format("\nsmt: encoded {} to depth {}, {} solver calls in {:.3f} s ({} Z3 resource units, {} of "
+                       "them the diameter probe's)\n",
+                       encoded_what, smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds,
+                       smt_totals.rlimit_units, smt_totals.probe_rlimit_units);
     for (const auto& f : smt_findings) {
       out << fmt::format("\n{}: {}\n    a shortest path there:\n", f.kind, f.message);
       smt_trace_text(f.trace, out);

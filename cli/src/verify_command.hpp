@@ -39,6 +39,8 @@ struct VerifyOptions {
   bool induction = false;                   // SMT: k-induction
   std::string theory = "int";               // SMT: int or bv
   double query_time_limit = 0;              // SMT: seconds per property; 0: none
+  std::uint64_t rlimit = 0;                 // SMT: Z3 resource units per property; 0: none
+  std::uint64_t probe_rlimit = 20'000'000;  // SMT: the diameter probe's units (smt::kDefaultProbeRlimit); 0: none
 };
 
 CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options);

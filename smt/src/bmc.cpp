@@ -88,14 +88,22 @@ class Path {
   std::vector<Step> steps_;
 };
 
-// One property (or the overflow finding) under way.
+// What stopped a check short: an interrupt, a wall-clock limit, a
+// resource budget, or Z3 itself (`unknown`).
+enum class Cut : std::uint8_t { none, interrupt, run_time, property_time, units, unknown };
+
+// One property (or the overflow finding, or the diameter probe) under way.
 struct Pending {
   const explorer::Property* property = nullptr;  // nullptr: the firmware-overflow finding
   Query query;
   Result result;
   bool decided = false;
-  bool stopped = false;  // a time limit or unknown: no more checks
-  double spent = 0;
+  bool stopped = false;  // a limit or unknown: no more checks
+  Cut cut = Cut::none;   // why, when stopped
+  double spent = 0;              // wall-clock seconds of its checks
+  std::uint64_t units = 0;       // Z3 resource units of its checks
+  std::uint64_t units_limit = 0; // its budget of them; 0: none
+  bool is_probe = false;         // the diameter probe (no property)
   std::uint32_t checked_to = 0;  // depths 0..checked_to - 1 checked without deciding
   // An unbounded response: per depth k, "some trigger at i <= k, and the
   // response missing at i..k" on the path.
@@ -135,6 +143,7 @@ class Engine {
         continue;
       }
       q.query = *query;
+      q.units_limit = options_.rlimit;
       for (const explorer::Expr* e : {q.query.good, q.query.trigger}) {
         if (!e) continue;
         if (!detail::state_formula(sys_, *e, scratch, &d)) bad = true;
@@ -145,11 +154,16 @@ class Engine {
     Pending overflow;
     overflow.query.builtin = Query::Builtin::counts_fit;
     overflow.query.limit = 255;
+    overflow.units_limit = options_.rlimit;
     pending_.push_back(std::move(overflow));
+    probe_.is_probe = true;
+    probe_.units_limit = options_.probe_rlimit;
 
     path_.start_initial();
 
     started_ = started;
+    run_deadline_ = started + std::chrono::duration_cast<Clock::duration>(
+                                  std::chrono::duration<double>(std::max(0.0, options_.time_limit)));
     bmc();
     if (options_.induction) induction();
     finish();
@@ -165,6 +179,8 @@ class Engine {
     report.depth = static_cast<std::uint32_t>(path_.depth());
     report.depth_seconds = depth_seconds_;
     report.solver_calls = calls_;
+    report.rlimit_units = units_;
+    report.probe_rlimit_units = probe_.units;
     report.seconds = seconds_since(started);
     return report;
   }
@@ -204,57 +220,123 @@ class Engine {
     return q.query.trigger ? *detail::state_formula(sys_, *q.query.trigger, s, nullptr) : ctx_.bool_val(true);
   }
 
-  // Runs one check under `assumption` for `q`, within its time budget.
+  // Z3's count of the resource units spent in this context so far: a
+  // measure of work that, unlike time, is the same on every run.
+  static std::uint64_t units_spent(z3::solver& solver) {
+    const z3::stats st = solver.statistics();
+    for (unsigned i = 0; i < st.size(); ++i) {
+      if (st.key(i) != "rlimit count") continue;
+      return st.is_uint(i) ? st.uint_value(i) : static_cast<std::uint64_t>(st.double_value(i));
+    }
+    return 0;
+  }
+
+  std::string run_time_text() const {
+    return fmt::format("the time limit of {} s (--time-limit) ran out", options_.time_limit);
+  }
+  std::string property_time_text() const {
+    return fmt::format("the time limit of {} s per property (--query-time-limit) ran out", options_.query_time_limit);
+  }
+  std::string units_text(const Pending& q) const {
+    return q.is_probe ? fmt::format("the diameter probe's resource limit of {} Z3 units (--probe-rlimit) ran out",
+                                    q.units_limit)
+                      : fmt::format("the resource limit of {} Z3 units per property (--rlimit) ran out", q.units_limit);
+  }
+
+  void stop(Pending& q, Cut cut, std::string message) {
+    q.stopped = true;
+    q.cut = cut;
+    q.result.message = std::move(message);
+    q.result.cut_by_clock = cut == Cut::interrupt || cut == Cut::run_time || cut == Cut::property_time;
+  }
+
+  // Runs one check under `assumption` for `q`. What it may use is decided
+  // by deterministic limits: a fixed seed, and Z3 resource units (q's
+  // budget). Wall-clock limits (the run's, q's) and an interrupt only stop
+  // it, from a watcher thread, and q then says which one did.
   z3::check_result check(Pending& q, z3::solver& solver, const z3::expr& assumption) {
     if (interrupted()) {
-      q.stopped = true;
-      q.result.message = "interrupted";
+      stop(q, Cut::interrupt, "interrupted");
+      return z3::unknown;
+    }
+    const auto now = Clock::now();
+    std::optional<Clock::time_point> deadline;
+    Cut deadline_cut = Cut::none;
+    if (options_.time_limit > 0) {
+      deadline = run_deadline_;
+      deadline_cut = Cut::run_time;
+    }
+    if (!q.is_probe && options_.query_time_limit > 0) {
+      const auto own = now + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(std::max(0.0, options_.query_time_limit - q.spent)));
+      if (!deadline || own < *deadline) {
+        deadline = own;
+        deadline_cut = Cut::property_time;
+      }
+    }
+    if (deadline && now >= *deadline) {
+      stop(q, deadline_cut, deadline_cut == Cut::run_time ? run_time_text() : property_time_text());
+      return z3::unknown;
+    }
+    if (q.units_limit > 0 && q.units >= q.units_limit) {
+      stop(q, Cut::units, units_text(q));
       return z3::unknown;
     }
     z3::params params(ctx_);
-    if (options_.query_time_limit > 0) {
-      const double left = options_.query_time_limit - q.spent;
-      if (left <= 0) {
-        q.stopped = true;
-        q.result.message = fmt::format("the time limit of {} s per property ran out", options_.query_time_limit);
-        return z3::unknown;
-      }
-      params.set("timeout", static_cast<unsigned>(std::max(1.0, std::ceil(left * 1000))));
-    } else {
-      params.set("timeout", 0xffffffffu);
-    }
+    params.set("random_seed", kSeed);
+    // rlimit is relative to the units spent before the check, and 32 bits wide
+    const std::uint64_t left = q.units_limit > 0 ? q.units_limit - q.units : 0;
+    params.set("rlimit", static_cast<unsigned>(std::min<std::uint64_t>(left, std::numeric_limits<unsigned>::max())));
     solver.set(params);
-    const auto t0 = Clock::now();
     z3::expr_vector assumptions(ctx_);
     assumptions.push_back(assumption);
-    // an interrupt stops the call under way too
+    // the watcher stops the call under way at an interrupt or a deadline
     std::atomic<bool> done{false};
+    std::atomic<Cut> fired{Cut::none};
     std::thread watcher;
-    if (options_.interrupt) {
+    if (options_.interrupt || deadline) {
       watcher = std::thread([&] {
         while (!done.load()) {
-          if (options_.interrupt->load()) {
+          Cut cut = Cut::none;
+          if (options_.interrupt && options_.interrupt->load()) cut = Cut::interrupt;
+          else if (deadline && Clock::now() >= *deadline) cut = deadline_cut;
+          if (cut != Cut::none) {
+            fired.store(cut);
             ctx_.interrupt();
             return;
           }
-          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
         }
       });
     }
+    const std::uint64_t units_before = units_spent(solver);
+    const auto t0 = Clock::now();
     const z3::check_result r = solver.check(assumptions);
+    const double dt = seconds_since(t0);
     done.store(true);
     if (watcher.joinable()) watcher.join();
+    const std::uint64_t used = units_spent(solver) - units_before;
     ++calls_;
-    const double dt = seconds_since(t0);
+    units_ += used;
+    q.units += used;
+    q.result.rlimit_units += used;
     q.spent += dt;
     q.result.seconds += dt;
     if (r == z3::unknown) {
-      q.stopped = true;
+      const Cut cut = fired.load();
       const std::string reason = solver.reason_unknown();
-      q.result.message = interrupted() ? std::string("interrupted")
-                         : reason == "timeout" || reason == "canceled"
-                             ? fmt::format("the time limit of {} s per property ran out", options_.query_time_limit)
-                             : fmt::format("Z3 could not decide ({})", reason);
+      switch (cut) {
+        case Cut::interrupt: stop(q, cut, "interrupted"); break;
+        case Cut::run_time: stop(q, cut, run_time_text()); break;
+        case Cut::property_time: stop(q, cut, property_time_text()); break;
+        default:
+          if (q.units_limit > 0 && q.units >= q.units_limit) {
+            stop(q, Cut::units, units_text(q));
+          } else {
+            stop(q, Cut::unknown, fmt::format("Z3 could not decide ({})", reason));
+          }
+          break;
+      }
     }
     return r;
   }
@@ -471,11 +553,8 @@ class Engine {
     }
     const z3::expr lit = literal("segj");
     solver_.add(z3::implies(lit, *q.segment && started_by(j)));
-    Pending probe;
-    const auto r = check(probe, solver_, lit);
-    q.spent += probe.spent;
-    q.result.seconds += probe.spent;
-    if (r == z3::unsat) q.segment_bound = j;
+    // q's own work, on q's budget
+    if (check(q, solver_, lit) == z3::unsat) q.segment_bound = j;
   }
 
   void bmc() {
@@ -486,24 +565,39 @@ class Engine {
       }
       // Completeness: when no simple path has j steps, every reachable
       // configuration lies within j - 1 steps, and what was checked so far
-      // decides every query whose paths lie within that.
-      // (the probe gets at most a quarter of the time the queries took, so
-      // that on a model with a long simple path it costs little)
-      if (j > 0 && !diameter_ && !all_decided() && (j <= 4 || probe_seconds_ <= 0.25 * query_seconds())) {
-        Pending probe;
-        const auto r = check(probe, solver_, path_.simple());
-        probe_seconds_ += probe.spent;
+      // decides every query whose paths lie within that. The probe has a
+      // budget of its own (Options::probe_rlimit), in resource units, so
+      // that whether it is tried at a depth, and what it finds, is the same
+      // on every run; on a model with a long simple path it costs little.
+      if (j > 0 && !diameter_ && !all_decided() && !probe_.stopped) {
+        const auto r = check(probe_, solver_, path_.simple());
+        probe_depth_ = j;
         if (r == z3::unsat) {
           diameter_ = j - 1;
           for (auto& q : pending_) {
             if (q.decided || q.stopped) continue;
             if (auto last = last_depth(q); last && q.checked_to > *last) exhausted(q);
           }
+        } else if (r == z3::unknown && probe_.result.cut_by_clock) {
+          // what the probe would have decided is left open by the clock: say so
+          for (auto& q : pending_) {
+            if (!q.decided && !q.stopped) stop(q, probe_.cut, probe_.result.message + " (in the diameter probe)");
+          }
         }
       }
       depth_seconds_.push_back(seconds_since(started_));
       report_progress(static_cast<std::uint32_t>(j), false);
-      if (all_decided() || j >= options_.depth || interrupted()) break;
+      if (all_decided() || j >= options_.depth) break;
+      // a cut by the clock or Ctrl-C between checks: what is open says so
+      const bool late = options_.time_limit > 0 && Clock::now() >= run_deadline_;
+      if (interrupted() || late) {
+        for (auto& q : pending_) {
+          if (!q.decided && !q.stopped) {
+            stop(q, late ? Cut::run_time : Cut::interrupt, late ? run_time_text() : std::string("interrupted"));
+          }
+        }
+        break;
+      }
     }
   }
 
@@ -593,6 +687,10 @@ class Engine {
                          (q.query.kind == Query::Kind::invariant && !options_.induction
                               ? " (bounded model checking; raise --depth, or try --induction)"
                               : " (bounded model checking; raise --depth)");
+      if (!diameter_ && probe_.cut == Cut::units) {
+        q.result.message += fmt::format("; {} at depth {}, so the diameter is not known", probe_.result.message,
+                                        probe_depth_);
+      }
     }
   }
 
@@ -603,15 +701,12 @@ class Engine {
   Path path_;
   std::vector<Pending> pending_;
   std::optional<std::size_t> diameter_;
-  double probe_seconds_ = 0;
-  Clock::time_point started_;
+  Pending probe_;  // the diameter probe
+  std::size_t probe_depth_ = 0;  // the depth it last ran at
+  Clock::time_point started_, run_deadline_;
   std::vector<double> depth_seconds_;
-  double query_seconds() const {
-    double t = 0;
-    for (const auto& q : pending_) t += q.spent;
-    return t;
-  }
   std::uint64_t calls_ = 0;
+  std::uint64_t units_ = 0;
   std::uint64_t literals_ = 0;
 };
 

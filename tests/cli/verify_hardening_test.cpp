@@ -3,6 +3,7 @@
 // count theories; a count that wraps inside a robot's tick is a counts_fit
 // violation with a trace that replays; and SMT verdicts are the same from
 // run to run, a time limit only cutting them short, and saying so.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,55 @@ TEST(Hardening, Item1_ALiteralThatDoesNotFitIsALocatedError) {
           << engine << " " << literal << r.err;
     }
   }
+}
+
+// The verdict lines of a run's report (its timings left out).
+std::string verdict_lines(const std::string& out) {
+  std::string lines;
+  std::size_t at = 0;
+  while (at < out.size()) {
+    std::size_t end = out.find('\n', at);
+    if (end == std::string::npos) end = out.size();
+    const std::string line = out.substr(at, end - at);
+    if (!line.starts_with("smt: encoded") && !line.starts_with("verify ")) lines += line + "\n";
+    at = end + 1;
+  }
+  return lines;
+}
+
+// The reproduction from the command line: the same report every
+// time, with the diameter found; and --time-limit, which the SMT engine now
+// obeys too, cuts it short and says so.
+TEST(Hardening, Item6_SmtVerdictsAreReproducibleAndATimeLimitSaysSo) {
+  const std::string corpus = XPMC_CORPUS_DIR;
+  const std::string model = corpus + "/lulu_pcol_sim_c__pcol_decrement_fail.lulu";
+  if (!std::filesystem::exists(model)) GTEST_SKIP() << "Lulu corpus not found at " << corpus;
+  VerifyOptions o;
+  o.file = model;
+  o.engine = "smt";
+  o.depth = 6;
+  o.properties = {"no_error", "counts_fit(255)"};
+  const auto first = verify(o);
+  EXPECT_EQ(first.code, xpmc::cli::kExitHolds) << first.out << first.err;
+  EXPECT_TRUE(contains(first.out, "every reachable configuration lies within 4 steps")) << first.out;
+  EXPECT_TRUE(contains(first.out, "Z3 resource units")) << first.out;
+  const auto again = verify(o);
+  EXPECT_EQ(again.code, first.code);
+  EXPECT_EQ(verdict_lines(again.out), verdict_lines(first.out));
+  o.time_limit = 1e-9;
+  const auto cut = verify(o);
+  EXPECT_EQ(cut.code, xpmc::cli::kExitInconclusive) << cut.out << cut.err;
+  EXPECT_TRUE(contains(cut.out, "the time limit of 1e-09 s (--time-limit) ran out")) << cut.out;
+  // a deterministic budget cuts at the same place every time
+  o.time_limit = 0;
+  o.rlimit = 600;
+  const auto budget = verify(o);
+  EXPECT_EQ(budget.code, xpmc::cli::kExitInconclusive) << budget.out << budget.err;
+  EXPECT_TRUE(contains(budget.out, "the resource limit of 600 Z3 units per property (--rlimit) ran out")) << budget.out;
+  EXPECT_TRUE(contains(budget.out, "600 Z3 units per property")) << budget.out;  // in the settings line
+  EXPECT_EQ(verdict_lines(verify(o).out), verdict_lines(budget.out));
+  // the command line's default for the probe is the engine's
+  EXPECT_EQ(VerifyOptions{}.probe_rlimit, xpmc::smt::kDefaultProbeRlimit);
 }
 
 }  // namespace

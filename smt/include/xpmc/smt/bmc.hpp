@@ -52,11 +52,27 @@ struct Progress {
   double seconds = 0;           // since the start
 };
 
+/// Z3's random seed for every check: with a fixed seed, the same input and
+/// the same resource limits, Z3 does the same work and gives the same
+/// answers on every run, whatever the machine's load.
+inline constexpr unsigned kSeed = 0;
+/// The diameter probe's own budget in Z3 resource units (Options::probe_rlimit).
+inline constexpr std::uint64_t kDefaultProbeRlimit = 20'000'000;
+
 struct Options {
   Theory theory = Theory::integer;
   std::uint32_t depth = 20;        // BMC bound: paths of up to this many steps
   bool induction = false;          // try k-induction, k = 1..depth+1, on what BMC leaves undecided
-  double query_time_limit = 0;     // seconds per property (all its solver calls together); 0: none
+  /// Deterministic budgets, which decide what is attempted: Z3 resource
+  /// units (its `rlimit`) per property, all its checks together (0: none),
+  /// and for the diameter probe, all its checks together.
+  std::uint64_t rlimit = 0;
+  std::uint64_t probe_rlimit = kDefaultProbeRlimit;
+  /// Wall-clock limits, which can only turn what they cut inconclusive
+  /// (saying so): seconds per property (all its solver calls together), and
+  /// seconds for the whole run; 0: none.
+  double query_time_limit = 0;
+  double time_limit = 0;
   /// Set (from a signal handler, say) to stop: a solver call under way is
   /// interrupted, and what is undecided becomes inconclusive.
   const std::atomic<bool>* interrupt = nullptr;
@@ -106,6 +122,10 @@ struct Result {
   std::optional<std::uint32_t> induction_k;  // k of the k-induction that proved it
   std::optional<std::uint32_t> diameter;     // every reachable configuration lies within this many steps
   double seconds = 0;                  // solver time spent on this property
+  std::uint64_t rlimit_units = 0;      // Z3 resource units spent on this property (deterministic)
+  /// A time limit (--time-limit, --query-time-limit) or an interrupt cut
+  /// it: the verdict depends on the machine's speed.
+  bool cut_by_clock = false;
 };
 
 /// What the engine found besides the properties: a count past 255, which
@@ -124,6 +144,8 @@ struct Report {
   std::vector<double> depth_seconds;
   std::uint64_t solver_calls = 0;
   double seconds = 0;
+  std::uint64_t rlimit_units = 0;         // Z3 resource units of every check together
+  std::uint64_t probe_rlimit_units = 0;   // of which the diameter probe's
 };
 
 /// Whether the engine can check a property, and if not why (one line).
