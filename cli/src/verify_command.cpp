@@ -190,8 +190,9 @@ Trace from_smt(const smt::Trace& t) {
     step.after = t.configurations[i + 1];
     out.steps.push_back(std::move(step));
   }
-  out.terminal_loop = t.terminal;
-  if (t.terminal) out.loop_start = t.steps.size();
+  // a path that ends where a count wrapped is a finite one for the model
+  out.terminal_loop = t.terminal && !t.wrapped;
+  if (out.terminal_loop) out.loop_start = t.steps.size();
   return out;
 }
 
@@ -678,8 +679,8 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     LoopTrace r;
     r.states = t.robot_states;
     r.ticks = ticks;
-    r.terminal_loop = t.terminal;
-    if (t.terminal) r.loop_start = ticks.size();
+    r.terminal_loop = t.terminal && !t.wrapped;  // past a wrap the loop goes on: a finite path
+    if (r.terminal_loop) r.loop_start = ticks.size();
     return r;
   };
   auto robot_of = [&](const smt::Trace& t) { return loop_trace_of.operator()<RobotTrace>(t, t.ticks); };
@@ -910,7 +911,20 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
       auto& r = results[i].second;
       const smt::Result& s = smt_results[i].second;
       smt_of[i] = &s;
-      if (r.verdict != ex::Verdict::inconclusive && s.verdict != ex::Verdict::inconclusive && r.verdict != s.verdict) {
+      // With bit-vectors, a count that passes 255 inside a step (a robot's
+      // tick) and comes back under it wraps the firmware's uint8_t, but no
+      // state between steps shows it, and those are the explorer's: its
+      // "holds" is true of the states, and counts_fit is violated for the
+      // firmware. Not a disagreement: the SMT engine's violation decides.
+      const bool wrap_unseen = r.property->kind == ex::PropertyKind::counts_fit && r.verdict == ex::Verdict::holds &&
+                               s.verdict == ex::Verdict::violated && s.evidence && s.evidence->wrap_inside_step;
+      if (wrap_unseen) {
+        r.verdict = s.verdict;
+        r.message = "smt: " + s.message + " (explicit: " + r.message +
+                    "; its states are those between steps, where the count is back under 256)";
+        r.evidence.clear();
+      } else if (r.verdict != ex::Verdict::inconclusive && s.verdict != ex::Verdict::inconclusive &&
+                 r.verdict != s.verdict) {
         disagreements.push_back(fmt::format("the engines disagree on '{}': explicit says {} ({}), smt says {} ({})",
                                             r.property->name.empty() ? r.property->text : r.property->name,
                                             ex::to_string(r.verdict), r.message, ex::to_string(s.verdict),
@@ -1045,8 +1059,9 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   if (options.engine == "both" && !run.smt_skipped.empty()) {
     out << fmt::format("smt: not run here: {}\n", run.smt_skipped);
   } else if (options.engine == "both") {
-    out << fmt::format("smt: encoded {} to depth {}, {} solver calls in {:.3f} s\n", encoded_what,
-                       smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
+    out << fmt::format("smt: encoded {} to depth {}, {} solver calls in {:.3f} s ({} Z3 resource units)\n",
+                       encoded_what, smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds,
+                       smt_totals.rlimit_units);
   }
   for (std::size_t index = 0; index < results.size(); ++index) {
     const auto& [src, r] = results[index];

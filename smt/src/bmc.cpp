@@ -436,6 +436,13 @@ class Engine {
                                : "a configuration where it fails";
         decide(q, Verdict::violated, fmt::format("{} is reachable in {}", what, steps_text(n)));
         q.result.evidence_what = fmt::format("a shortest path to {}", what);
+        if (q.result.evidence->wrap_inside_step) {
+          // no configuration shows it: say where the count wrapped
+          q.result.message = fmt::format("{}: the firmware's uint8_t count wraps, though no configuration between "
+                                         "steps shows it past 255",
+                                         q.result.evidence->wrap);
+          q.result.evidence_what = "a shortest path to a step inside which a count passes 255";
+        }
         if (!q.property) q.result.message = overflow_message(*q.result.evidence);
         break;
       }
@@ -472,6 +479,7 @@ class Engine {
   }
 
   std::string overflow_message(const Trace& t) const {
+    if (t.wrap_inside_step) return fmt::format("{}: the Kilobot firmware's uint8_t count would wrap", t.wrap);
     const std::string where = sys_.count_past_255(t);
     if (!where.empty()) {
       return fmt::format("{} in {}: the Kilobot firmware's uint8_t count would wrap", where, steps_text(t.length()));

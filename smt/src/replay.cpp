@@ -2,10 +2,59 @@
 // encoding for cross-checks.
 #include <fmt/format.h>
 
+#include <map>
+
 #include "encoding.hpp"
+#include "system.hpp"
 #include "xpmc/smt/bmc.hpp"
 
 namespace xpmc::smt {
+
+namespace detail {
+
+std::string count_past_in_step(const model::CompiledModel& m, std::vector<std::uint32_t> words,
+                               std::span<const model::AgentChoice> choice, const model::StepError* error) {
+  for (std::uint32_t a = 0; a < m.agents().size() && a < choice.size(); ++a) {
+    if (choice[a].program < 0) continue;
+    const auto& agent = m.agents()[a];
+    const auto& program = m.programs()[agent.first_program + static_cast<std::uint32_t>(choice[a].program)];
+    for (std::uint32_t r = 0; r < program.rule_count; ++r) {
+      if (error && error->agent == a && error->rule == r) return {};  // the step fails here
+      const model::CompiledRule& rule = m.rules()[program.first_rule + r];
+      const model::CompiledSimpleRule& simple = (choice[a].alternatives >> r) & 1 ? rule.alternative : rule.first;
+      if (!simple.is_swap()) continue;
+      const model::ObjectId e = m.elementary_of(simple.env);
+      if (simple.rhs != e) {
+        auto& count = words[m.env_word(simple.env, simple.rhs)];
+        if (count == 0) return {};  // an error the record did not name: nothing past 255 before it
+        --count;
+      }
+      if (simple.lhs != e && ++words[m.env_word(simple.env, simple.lhs)] > 255) return count_past(m, words);
+    }
+  }
+  return {};
+}
+
+std::string count_past_in_tick(const kilobot::RobotLoop& loop, std::span<const std::uint32_t> from,
+                               const kilobot::TickRecord& record) {
+  if (loop.is_fsm()) return {};
+  const model::CompiledModel& m = loop.model();
+  std::vector<std::uint32_t> words(from.begin(), from.begin() + m.word_count());
+  // 1. each message's objects arrive in in_global_env
+  for (model::ObjectId o : record.input.received) ++words[m.env_word(m.in_global_env(), o)];
+  if (auto where = count_past(m, words); !where.empty()) return where + " as the tick's messages arrive";
+  // 2. answers change agents only; 3. END empties out_global_env
+  if (auto end = loop.end_object(); end && words[m.env_word(m.out_global_env(), *end)] != 0) {
+    for (model::ObjectId o = 0; o < m.objects().size(); ++o) words[m.env_word(m.out_global_env(), o)] = 0;
+  }
+  // 4. the colony's step
+  if (record.status == model::StepStatus::halted) return {};
+  auto where = count_past_in_step(m, std::move(words), record.choice,
+                                  record.status == model::StepStatus::error ? &record.error : nullptr);
+  return where.empty() ? where : where + " in the colony's step";
+}
+
+}  // namespace detail
 
 void replay(const model::CompiledModel& model, model::Mode mode, Theory theory, Trace& trace) {
   if (trace.configurations.empty() || trace.configurations.size() != trace.steps.size() + 1) {
@@ -25,6 +74,10 @@ void replay(const model::CompiledModel& model, model::Mode mode, Theory theory, 
   model::Stepper stepper(model, mode);
   model::Configuration to;
   bool wrapped = false;
+  const bool claims_wrap = bv && trace.wrapped && !trace.steps.empty();
+  trace.wrap.clear();
+  trace.wrap_inside_step = false;
+  trace.wrapped = false;
   for (std::size_t i = 0; i < trace.steps.size(); ++i) {
     TraceStep& step = trace.steps[i];
     const model::Configuration& from = trace.configurations[i];
@@ -42,10 +95,28 @@ void replay(const model::CompiledModel& model, model::Mode mode, Theory theory, 
       if (to.words[w] == claimed.words[w]) continue;
       same = bv && count_word[w] && (to.words[w] & 0xffu) == claimed.words[w];
     }
-    // A bit-vector count that wrapped and was then found missing errs on
-    // the robot where the unbounded step does not: the wrap comes first.
+    // The last step of a path that ends wrapped: a count passed 255 inside
+    // it (and stayed there, or came back), which the bit-vector step took
+    // as a wrap. Past the wrap its 8-bit counts are the robot's garbage (a
+    // count that wrapped to 0 and is then taken errs there, where the
+    // unbounded step does not), so the model's own step replaces Z3's.
     const bool last = i + 1 == trace.steps.size();
-    if (!same && !(bv && last && trace.terminal && status == model::StepStatus::finished)) {
+    if (claims_wrap && last) {
+      std::string where = detail::count_past_in_step(model, from.words, step.choice,
+                                                     status == model::StepStatus::error ? &step.error : nullptr);
+      if (where.empty()) {
+        throw InternalError(fmt::format("the trace found by Z3 ends with a count that wraps in step {}, but no count "
+                                        "passes 255 in the model's step: {}",
+                                        i + 1, model.to_text(to)));
+      }
+      if (!passes) {
+        trace.wrap = fmt::format("{} in the middle of step {}", where, i + 1);
+        trace.wrap_inside_step = true;
+      }
+      passes = true;
+      same = true;
+    }
+    if (!same) {
       throw InternalError(fmt::format("step {} of the trace found by Z3 leads to {}, but the model's step gives {}",
                                       i + 1, model.to_text(claimed), model.to_text(to)));
     }
@@ -53,6 +124,7 @@ void replay(const model::CompiledModel& model, model::Mode mode, Theory theory, 
     wrapped = passes;
     claimed = to;
   }
+  trace.wrapped = wrapped;
   // A terminal end must be one for the model too.
   if (trace.terminal && !wrapped) {
     const model::Configuration& last = trace.configurations.back();

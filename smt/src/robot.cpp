@@ -631,7 +631,10 @@ void RobotSymbolic::replay(Trace& trace) const {
       for (ObjectId o = 0; o < m.objects().size(); ++o) count_word[m.env_word(env, o)] = true;
     }
   }
-  replay_words(loop_, trace, count_word, counts().bv(), "robot", trace.ticks);
+  replay_words(loop_, trace, count_word, counts().bv(), "robot", trace.ticks,
+               [&](std::span<const std::uint32_t> from, const kilobot::TickRecord& record) {
+                 return count_past_in_tick(loop_, from, record);
+               });
 }
 
 }  // namespace xpmc::smt::detail

@@ -386,7 +386,15 @@ void SwarmSymbolic::replay(Trace& trace) const {
       for (ObjectId o = 0; o < m.objects().size(); ++o) count_word[swarm_.offset(k) + m.env_word(env, o)] = true;
     }
   }
-  replay_words(swarm_, trace, count_word, counts().bv(), "swarm", trace.swarm_ticks);
+  replay_words(swarm_, trace, count_word, counts().bv(), "swarm", trace.swarm_ticks,
+               [&](std::span<const std::uint32_t> from, const kilobot::SwarmRecord& record) -> std::string {
+                 for (std::size_t k = 0; k < parts_.size() && k < record.ticks.size(); ++k) {
+                   const auto part = from.subspan(swarm_.offset(k), swarm_.loop(k).word_count());
+                   auto where = count_past_in_tick(swarm_.loop(k), part, record.ticks[k]);
+                   if (!where.empty()) return fmt::format("robot {}: {}", swarm_.robot_of(k), where);
+                 }
+                 return {};
+               });
 }
 
 }  // namespace xpmc::smt::detail

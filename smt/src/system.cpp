@@ -45,7 +45,9 @@ Trace Symbolic::decode_words(const z3::model& m, const std::vector<Sym>& states,
     }
     t.robot_states.push_back(words(m, states[i]));
   }
-  if (!t.terminal && m.eval(terminal(states[t.robot_states.size() - 1]), true).is_true()) t.terminal = true;
+  const Sym& end = states[t.robot_states.size() - 1];
+  if (!t.terminal && m.eval(terminal(end), true).is_true()) t.terminal = true;
+  t.wrapped = m.eval(wrapped(end), true).is_true();  // Z3's claim, for the replay to check
   return t;
 }
 
@@ -103,7 +105,9 @@ Trace ColonySymbolic::decode(const z3::model& m, const std::vector<Sym>& states,
     t.steps.push_back(std::move(step));
     t.configurations.push_back(enc_.decode(m, states[i].colony));
   }
-  if (!t.terminal && m.eval(terminal(states[t.configurations.size() - 1]), true).is_true()) t.terminal = true;
+  const Sym& end = states[t.configurations.size() - 1];
+  if (!t.terminal && m.eval(terminal(end), true).is_true()) t.terminal = true;
+  t.wrapped = m.eval(wrapped(end), true).is_true();  // Z3's claim, for the replay to check
   return t;
 }
 

@@ -250,48 +250,125 @@ class SwarmSymbolic final : public Symbolic {
   std::vector<RobotSymbolic> parts_;
 };
 
+/// Where a count passes 255 in the middle of one step of `model` that
+/// executes `choice` from the configuration `start`, as model::Stepper
+/// executes it: agent by agent, each rule taking its right side from its
+/// environment and then putting its left side there; a step that errs
+/// (`error`, else nothing) stops at the rule that fails. "the count of x in
+/// the env of colony c reaches 256"; empty when no count passes 255, even
+/// for a moment.
+std::string count_past_in_step(const model::CompiledModel& model, std::vector<std::uint32_t> start,
+                               std::span<const model::AgentChoice> choice, const model::StepError* error);
+
+/// Where a count of the robot's colony passes 255 inside one tick of its
+/// loop from `from` (the loop's words) as `record` says the tick went: as
+/// its messages arrive in in_global_env (semantics.md section 7, step 1), or
+/// in its colony's step (step 4), whatever the count is when the tick ends.
+/// "the count of R in in_global_env reaches 256 as the tick's messages
+/// arrive"; empty when none does (and for an FSM, which has no counts).
+std::string count_past_in_tick(const kilobot::RobotLoop& loop, std::span<const std::uint32_t> from,
+                               const kilobot::TickRecord& record);
+
 /// Replays a decoded path of loop states (Trace::robot_states) through
 /// `loop`, a kilobot::RobotLoop or SwarmLoop: it must start in the loop's
 /// initial state, each state must be one of the loop's successors of the
 /// one before (words where `count_word` is set compared mod 256 under
 /// bit-vectors, and then replaced by the loop's), and a terminal end must
-/// have no successor unless a count wrapped. The successors' records go to
+/// have no successor unless a count wrapped. A path that Z3 says ends
+/// wrapped (Trace::wrapped) must have a count pass 255 in its last tick: at
+/// its end, or inside it (`inside`: where, or empty, for a state and a
+/// successor's record). The 8-bit counts after a wrap inside a tick are the
+/// robot's garbage, so the last state is then the loop's own successor for
+/// that tick, the one closest to Z3's, and the trace says where the count
+/// wrapped (Trace::wrap). The successors' records go to
 /// `records`. Throws InternalError, naming `what` ("robot", "swarm").
-template <class Loop, class Record>
+template <class Loop, class Record, class Inside>
 void replay_words(Loop& loop, Trace& trace, const std::vector<bool>& count_word, bool bv, std::string_view what,
-                  std::vector<Record>& records) {
+                  std::vector<Record>& records, Inside inside) {
   if (trace.robot_states.empty() || trace.robot_states.front() != loop.initial()) {
     throw InternalError(fmt::format("the {} trace found by Z3 does not start in the initial state", what));
   }
   records.clear();
+  const bool claims_wrap = bv && trace.wrapped && trace.robot_states.size() > 1;
+  trace.wrap.clear();
+  trace.wrap_inside_step = false;
+  trace.wrapped = false;
+  const auto past_255 = [&](std::span<const std::uint32_t> words) {
+    for (std::size_t w = 0; w < words.size(); ++w) {
+      if (count_word[w] && words[w] > 255) return true;
+    }
+    return false;
+  };
   for (std::size_t i = 0; i + 1 < trace.robot_states.size(); ++i) {
-    const auto& from = trace.robot_states[i];
+    const auto from = trace.robot_states[i];
     auto& claimed = trace.robot_states[i + 1];
     if (loop.expand(from) != model::StepStatus::finished) {
       throw InternalError(fmt::format("tick {} of the {} trace found by Z3 starts in a state with no successor:\n{}",
                                       i + 1, what, loop.state_text(from)));
     }
-    bool found = false;
-    for (std::size_t k = 0; k < loop.successor_count() && !found; ++k) {
-      const auto s = loop.successor(k);
-      bool same = s.size() == claimed.size();
-      for (std::size_t w = 0; same && w < s.size(); ++w) {
-        same = s[w] == claimed[w] || (bv && count_word[w] && (s[w] & 0xffu) == claimed[w]);
+    // how many words of successor k agree with Z3's (counts mod 256 under bit-vectors)
+    const auto agreement = [&](std::span<const std::uint32_t> s) {
+      std::size_t n = 0;
+      for (std::size_t w = 0; w < s.size() && w < claimed.size(); ++w) {
+        n += s[w] == claimed[w] || (bv && count_word[w] && (s[w] & 0xffu) == claimed[w]) ? 1 : 0;
       }
-      if (!same) continue;
-      found = true;
-      claimed.assign(s.begin(), s.end());
-      records.push_back(loop.successor_record(k));
+      return n;
+    };
+    std::optional<std::size_t> match;
+    for (std::size_t k = 0; k < loop.successor_count() && !match; ++k) {
+      if (loop.successor(k).size() == claimed.size() && agreement(loop.successor(k)) == claimed.size()) match = k;
     }
-    if (!found) {
+    const bool last = i + 2 == trace.robot_states.size();
+    if (claims_wrap && last && !(match && past_255(loop.successor(*match)))) {
+      // the last tick of a path that Z3 says ends wrapped, with no count past
+      // 255 after it: where a count passes 255 inside it (on the matching
+      // successor first, else on the one closest to Z3's)
+      std::optional<std::size_t> wrap_k;
+      std::string where;
+      if (match) {
+        where = inside(from, loop.successor_record(*match));
+        if (!where.empty()) wrap_k = match;
+      }
+      if (!wrap_k) {
+        std::size_t best = 0;
+        for (std::size_t k = 0; k < loop.successor_count(); ++k) {
+          std::string w = inside(from, loop.successor_record(k));
+          if (w.empty() || (wrap_k && agreement(loop.successor(k)) <= best)) continue;
+          best = agreement(loop.successor(k));
+          wrap_k = k;
+          where = std::move(w);
+        }
+      }
+      if (!wrap_k) {
+        throw InternalError(fmt::format("the {} trace found by Z3 ends with a count that wraps in tick {}, but no "
+                                        "count passes 255 in any tick of the {} from\n{}",
+                                        what, i + 1, what, loop.state_text(from)));
+      }
+      const auto s = loop.successor(*wrap_k);
+      claimed.assign(s.begin(), s.end());
+      records.push_back(loop.successor_record(*wrap_k));
+      trace.wrap = fmt::format("{}, inside tick {}", where, i + 1);
+      trace.wrap_inside_step = true;
+      trace.wrapped = true;
+      continue;
+    }
+    if (!match) {
       throw InternalError(fmt::format("tick {} of the {} trace found by Z3 leads to\n{}\nwhich is no successor of\n{}",
                                       i + 1, what, loop.state_text(claimed), loop.state_text(from)));
     }
+    const auto s = loop.successor(*match);
+    claimed.assign(s.begin(), s.end());
+    records.push_back(loop.successor_record(*match));
   }
   if (trace.terminal) {
     const auto& last = trace.robot_states.back();
-    bool wrapped = false;
-    for (std::size_t w = 0; w < last.size(); ++w) wrapped = wrapped || (count_word[w] && last[w] > 255);
+    const bool wrapped = bv && (past_255(last) || trace.wrap_inside_step);
+    if (claims_wrap && !wrapped) {
+      throw InternalError(fmt::format("the {} trace found by Z3 ends with a count that wraps, but none passes 255 in "
+                                      "its last tick:\n{}",
+                                      what, loop.state_text(last)));
+    }
+    trace.wrapped = wrapped;
     if (!wrapped && loop.expand(last) == model::StepStatus::finished) {
       throw InternalError(fmt::format("the {} trace found by Z3 ends in\n{}\nas a terminal state, but the {} steps "
                                       "from it",

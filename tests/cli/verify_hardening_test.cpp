@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "corpus.hpp"
 #include "exit_codes.hpp"
 #include "verify_command.hpp"
 #include "verify_testing.hpp"
@@ -71,6 +72,71 @@ TEST(Hardening, Item1_ALiteralThatDoesNotFitIsALocatedError) {
           << engine << " " << literal << r.err;
     }
   }
+}
+
+// Item 5 from the command line: the issue's copy of the segregation robot
+// with 255 R waiting. The SMT engine with bit-vectors reports the wrap inside
+// tick 1 as the counts_fit violation (it was "internal error: tick 1 ... no
+// successor", exit 4), and its trace replays. And a colony whose count passes
+// 255 in the middle of a step: --engine both takes the wrap the explorer
+// cannot see as the verdict, not as a disagreement.
+TEST(Hardening, Item5_AWrapInsideAStepIsTheViolationAndItsTraceReplays) {
+  const auto dir = xpmc::testing::temp_dir("hardening_item5");
+  std::string model = xpmc::testing::read_text(std::string(XPMC_SOURCE_DIR) + "/examples/segregation.lulu");
+  std::string rs;
+  for (int i = 0; i < 255; ++i) rs += i == 0 ? "R" : ", R";
+  const std::string empty = "in_global_env = {};";
+  ASSERT_NE(model.find(empty), std::string::npos);
+  model.replace(model.find(empty), empty.size(), "in_global_env = {" + rs + "};");
+  VerifyOptions o;
+  o.file = xpmc::testing::write(dir, "segregation_255.lulu", model);
+  o.robot = true;
+  o.engine = "smt";
+  o.theory = "bv";
+  o.depth = 3;
+  o.properties = {"counts_fit(255)"};
+  o.trace_dir = (dir / "robot").string();
+  const auto r = verify(o);
+  EXPECT_EQ(r.code, xpmc::cli::kExitViolated) << r.out << r.err;
+  EXPECT_FALSE(contains(r.err, "internal error")) << r.err;
+  EXPECT_TRUE(contains(r.out, "the count of R in in_global_env reaches 256 as the tick's messages arrive, inside tick 1"))
+      << r.out;
+  EXPECT_FALSE(contains(r.out, "a terminal state: it stays so forever")) << r.out;  // the loop goes on past a wrap
+  std::size_t traces = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(o.trace_dir)) {
+    const auto rr = xpmc::testing::replay(o.file, entry.path().string());
+    EXPECT_EQ(rr.code, xpmc::cli::kExitHolds) << entry.path() << rr.out << rr.err;
+    EXPECT_TRUE(contains(rr.out, "every tick is allowed and gives the recorded state")) << rr.out << rr.err;
+    ++traces;
+  }
+  EXPECT_EQ(traces, 2u);  // the firmware-overflow finding and the property's counterexample
+
+  std::string xs;
+  for (int i = 0; i < 255; ++i) xs += i == 0 ? "x" : ", x";
+  VerifyOptions c;
+  c.file = xpmc::testing::write(dir, "peak.lulu",
+                                "pi = {\n    A = {x};\n    e = e;\n    f = f;\n    n = 1;\n    env = {" + xs +
+                                    "};\n    B = {put, take};\n        put = ({x}; < x<->e >);\n"
+                                    "        take = ({e}; < e<->x >);\n}\n");
+  c.engine = "both";
+  c.theory = "bv";
+  c.properties = {"counts_fit(255)"};
+  c.trace_dir = (dir / "colony").string();
+  const auto b = verify(c);
+  EXPECT_EQ(b.code, xpmc::cli::kExitViolated) << b.out << b.err;
+  EXPECT_FALSE(contains(b.err, "disagree")) << b.err;
+  EXPECT_TRUE(contains(b.out, "reaches 256 in the middle of step 1")) << b.out;
+  EXPECT_TRUE(contains(b.out, "(explicit: every count of the 2 states fits in 255; its states are those between steps"))
+      << b.out;
+  for (const auto& entry : std::filesystem::directory_iterator(c.trace_dir)) {
+    const auto rr = xpmc::testing::replay(c.file, entry.path().string());
+    EXPECT_NE(rr.code, xpmc::cli::kExitBadInput) << entry.path() << rr.out << rr.err;
+    EXPECT_TRUE(contains(rr.out, "every step applies")) << rr.out << rr.err;
+  }
+  // with integers nothing wraps: both engines say it holds
+  c.theory = "int";
+  c.trace_dir.clear();
+  EXPECT_EQ(verify(c).code, xpmc::cli::kExitHolds);
 }
 
 // The verdict lines of a run's report (its timings left out).

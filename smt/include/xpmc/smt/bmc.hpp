@@ -102,14 +102,32 @@ struct Trace {
   std::vector<kilobot::TickRecord> ticks;                // a robot: ticks[i] leads from robot_states[i] to [i+1]
   std::vector<kilobot::SwarmRecord> swarm_ticks;         // a swarm: the same, for the whole swarm
   bool terminal = false;
+  /// Bit-vectors: the path ends in a step (a robot's tick) inside which a
+  /// count passed 255 although no state shows it past 255, as the messages
+  /// of a tick arrived or in the middle of a colony's step: where ("the
+  /// count of R in in_global_env reaches 256 as the tick's messages arrive,
+  /// inside tick 1"). The explorer, whose states are those between steps,
+  /// cannot see such a wrap. Empty otherwise.
+  std::string wrap;
+  bool wrap_inside_step = false;
+  /// Bit-vectors: the path ends where a count passed 255 (at the end of its
+  /// last step, or inside it). Its terminal end is then the engine's (it
+  /// does not step from a state past a wrap), not the model's: for the
+  /// model the path is a finite prefix. Z3's claim when decoded, which the
+  /// replay checks.
+  bool wrapped = false;
   std::size_t length() const noexcept { return robot_states.empty() ? steps.size() : robot_states.size() - 1; }
 };
 
 /// Replays a trace through model::Stepper: every step's choice must be one
 /// the step relation allows and must lead to the next configuration; for a
 /// bit-vector trace counts are compared modulo 256, and the trace then
-/// gets the Stepper's own (unwrapped) counts. Fills in each step's status
-/// and error. Throws InternalError, saying which step and why, otherwise.
+/// gets the Stepper's own (unwrapped) counts. A trace that claims to end
+/// `wrapped` must have a count pass 255 in its last step, at its end or in
+/// its middle (then Z3's last configuration, the robot's garbage past the
+/// wrap, gives way to the Stepper's, and `wrap` says where). Fills in each
+/// step's status and error. Throws InternalError, saying which step and
+/// why, otherwise.
 void replay(const model::CompiledModel& model, model::Mode mode, Theory theory, Trace& trace);
 
 struct Result {
