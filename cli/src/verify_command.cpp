@@ -178,16 +178,18 @@ Trace from_smt(const smt::Trace& t) {
     step.after = t.configurations[i + 1];
     out.steps.push_back(std::move(step));
   }
-  out.terminal_loop = t.terminal;
-  if (t.terminal) out.loop_start = t.steps.size();
+  // a path that ends where a count wrapped is a finite one for the model
+  out.terminal_loop = t.terminal && !t.wrapped;
+  if (out.terminal_loop) out.loop_start = t.steps.size();
   return out;
 }
 
 smt::Theory theory_of(const VerifyOptions& o) { return o.theory == "bv" ? smt::Theory::bitvector : smt::Theory::integer; }
 
 std::string smt_settings(const VerifyOptions& o) {
-  return fmt::format("bounded model checking to depth {} with {} counts{}{}", o.depth,
+  return fmt::format("bounded model checking to depth {} with {} counts{}{}{}", o.depth,
                      o.theory == "bv" ? "8-bit (uint8_t)" : "integer", o.induction ? ", k-induction" : "",
+                     o.rlimit > 0 ? fmt::format(", {} Z3 units per property", o.rlimit) : "",
                      o.query_time_limit > 0 ? fmt::format(", {} s per property", o.query_time_limit) : "");
 }
 
@@ -263,6 +265,14 @@ CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
   cmd->add_option("--query-time-limit", options.query_time_limit,
                   "SMT: seconds of solver time per property; past it the property is inconclusive")
       ->check(seconds());
+  cmd->add_option("--rlimit", options.rlimit,
+                  "SMT: Z3 resource units per property, all its checks together (0: none); deterministic, unlike "
+                  "the time limits: the same verdicts on every run")
+      ->check(whole_number<std::uint64_t>());
+  cmd->add_option("--probe-rlimit", options.probe_rlimit,
+                  "SMT: Z3 resource units for the diameter probe, all depths together (0: none)")
+      ->check(whole_number<std::uint64_t>())
+      ->capture_default_str();
   add_expansion_options(cmd, options.expansion);
   return cmd;
 }
@@ -563,6 +573,9 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
     so.depth = options.depth;
     so.induction = options.induction;
     so.query_time_limit = options.query_time_limit;
+    so.time_limit = options.time_limit;
+    so.rlimit = options.rlimit;
+    so.probe_rlimit = options.probe_rlimit;
     so.interrupt = &interrupted();
     const bool smt_progress = !options.no_progress && (options.progress_given || isatty(STDERR_FILENO));
     if (smt_progress) {
@@ -605,6 +618,8 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
         smt_totals.depth = std::max(smt_totals.depth, report->depth);
         smt_totals.solver_calls += report->solver_calls;
         smt_totals.seconds += report->seconds;
+        smt_totals.rlimit_units += report->rlimit_units;
+        smt_totals.probe_rlimit_units += report->probe_rlimit_units;
       }
     } catch (const smt::InternalError& e) {
       err << fmt::format("xpmc: internal error: {} (please report)\n", e.what());
@@ -626,8 +641,8 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
     LoopTrace r;
     r.states = t.robot_states;
     r.ticks = ticks;
-    r.terminal_loop = t.terminal;
-    if (t.terminal) r.loop_start = ticks.size();
+    r.terminal_loop = t.terminal && !t.wrapped;  // past a wrap the loop goes on: a finite path
+    if (r.terminal_loop) r.loop_start = ticks.size();
     return r;
   };
   auto robot_of = [&](const smt::Trace& t) { return loop_trace_of.operator()<RobotTrace>(t, t.ticks); };
@@ -724,8 +739,10 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
                              ? std::string("free inputs")
                              : fmt::format("scenario \"{}\"", model::escape::terminal(setup->scenario.name)));
     }
-    out << fmt::format("\nsmt: encoded {} to depth {}, {} solver calls in {:.3f} s\n", encoded_what,
-                       smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
+    out << fmt::format("\nsmt: encoded {} to depth {}, {} solver calls in {:.3f} s ({} Z3 resource units, {} of "
+                       "them the diameter probe's)\n",
+                       encoded_what, smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds,
+                       smt_totals.rlimit_units, smt_totals.probe_rlimit_units);
     for (const auto& f : smt_findings) {
       out << fmt::format("\n{}: {}\n    a shortest path there:\n", f.kind, f.message);
       smt_trace_text(f.trace, out);
@@ -860,7 +877,20 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
       auto& r = results[i].second;
       const smt::Result& s = smt_results[i].second;
       smt_of[i] = &s;
-      if (r.verdict != ex::Verdict::inconclusive && s.verdict != ex::Verdict::inconclusive && r.verdict != s.verdict) {
+      // With bit-vectors, a count that passes 255 inside a step (a robot's
+      // tick) and comes back under it wraps the firmware's uint8_t, but no
+      // state between steps shows it, and those are the explorer's: its
+      // "holds" is true of the states, and counts_fit is violated for the
+      // firmware. Not a disagreement: the SMT engine's violation decides.
+      const bool wrap_unseen = r.property->kind == ex::PropertyKind::counts_fit && r.verdict == ex::Verdict::holds &&
+                               s.verdict == ex::Verdict::violated && s.evidence && s.evidence->wrap_inside_step;
+      if (wrap_unseen) {
+        r.verdict = s.verdict;
+        r.message = "smt: " + s.message + " (explicit: " + r.message +
+                    "; its states are those between steps, where the count is back under 256)";
+        r.evidence.clear();
+      } else if (r.verdict != ex::Verdict::inconclusive && s.verdict != ex::Verdict::inconclusive &&
+                 r.verdict != s.verdict) {
         disagreements.push_back(fmt::format("the engines disagree on '{}': explicit says {} ({}), smt says {} ({})",
                                             r.property->name.empty() ? r.property->text : r.property->name,
                                             ex::to_string(r.verdict), r.message, ex::to_string(s.verdict),
@@ -1017,8 +1047,9 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
   if (options.engine == "both" && !run.smt_skipped.empty()) {
     out << fmt::format("smt: not run here: {}\n", run.smt_skipped);
   } else if (options.engine == "both") {
-    out << fmt::format("smt: encoded {} to depth {}, {} solver calls in {:.3f} s\n", encoded_what,
-                       smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds);
+    out << fmt::format("smt: encoded {} to depth {}, {} solver calls in {:.3f} s ({} Z3 resource units)\n",
+                       encoded_what, smt_totals.depth, smt_totals.solver_calls, smt_totals.seconds,
+                       smt_totals.rlimit_units);
   }
   for (std::size_t index = 0; index < results.size(); ++index) {
     const auto& [src, r] = results[index];

@@ -52,11 +52,27 @@ struct Progress {
   double seconds = 0;           // since the start
 };
 
+/// Z3's random seed for every check: with a fixed seed, the same input and
+/// the same resource limits, Z3 does the same work and gives the same
+/// answers on every run, whatever the machine's load.
+inline constexpr unsigned kSeed = 0;
+/// The diameter probe's own budget in Z3 resource units (Options::probe_rlimit).
+inline constexpr std::uint64_t kDefaultProbeRlimit = 20'000'000;
+
 struct Options {
   Theory theory = Theory::integer;
   std::uint32_t depth = 20;        // BMC bound: paths of up to this many steps
   bool induction = false;          // try k-induction, k = 1..depth+1, on what BMC leaves undecided
-  double query_time_limit = 0;     // seconds per property (all its solver calls together); 0: none
+  /// Deterministic budgets, which decide what is attempted: Z3 resource
+  /// units (its `rlimit`) per property, all its checks together (0: none),
+  /// and for the diameter probe, all its checks together.
+  std::uint64_t rlimit = 0;
+  std::uint64_t probe_rlimit = kDefaultProbeRlimit;
+  /// Wall-clock limits, which can only turn what they cut inconclusive
+  /// (saying so): seconds per property (all its solver calls together), and
+  /// seconds for the whole run; 0: none.
+  double query_time_limit = 0;
+  double time_limit = 0;
   /// Set (from a signal handler, say) to stop: a solver call under way is
   /// interrupted, and what is undecided becomes inconclusive.
   const std::atomic<bool>* interrupt = nullptr;
@@ -86,14 +102,32 @@ struct Trace {
   std::vector<kilobot::TickRecord> ticks;                // a robot: ticks[i] leads from robot_states[i] to [i+1]
   std::vector<kilobot::SwarmRecord> swarm_ticks;         // a swarm: the same, for the whole swarm
   bool terminal = false;
+  /// Bit-vectors: the path ends in a step (a robot's tick) inside which a
+  /// count passed 255 although no state shows it past 255, as the messages
+  /// of a tick arrived or in the middle of a colony's step: where ("the
+  /// count of R in in_global_env reaches 256 as the tick's messages arrive,
+  /// inside tick 1"). The explorer, whose states are those between steps,
+  /// cannot see such a wrap. Empty otherwise.
+  std::string wrap;
+  bool wrap_inside_step = false;
+  /// Bit-vectors: the path ends where a count passed 255 (at the end of its
+  /// last step, or inside it). Its terminal end is then the engine's (it
+  /// does not step from a state past a wrap), not the model's: for the
+  /// model the path is a finite prefix. Z3's claim when decoded, which the
+  /// replay checks.
+  bool wrapped = false;
   std::size_t length() const noexcept { return robot_states.empty() ? steps.size() : robot_states.size() - 1; }
 };
 
 /// Replays a trace through model::Stepper: every step's choice must be one
 /// the step relation allows and must lead to the next configuration; for a
 /// bit-vector trace counts are compared modulo 256, and the trace then
-/// gets the Stepper's own (unwrapped) counts. Fills in each step's status
-/// and error. Throws InternalError, saying which step and why, otherwise.
+/// gets the Stepper's own (unwrapped) counts. A trace that claims to end
+/// `wrapped` must have a count pass 255 in its last step, at its end or in
+/// its middle (then Z3's last configuration, the robot's garbage past the
+/// wrap, gives way to the Stepper's, and `wrap` says where). Fills in each
+/// step's status and error. Throws InternalError, saying which step and
+/// why, otherwise.
 void replay(const model::CompiledModel& model, model::Mode mode, Theory theory, Trace& trace);
 
 struct Result {
@@ -106,6 +140,10 @@ struct Result {
   std::optional<std::uint32_t> induction_k;  // k of the k-induction that proved it
   std::optional<std::uint32_t> diameter;     // every reachable configuration lies within this many steps
   double seconds = 0;                  // solver time spent on this property
+  std::uint64_t rlimit_units = 0;      // Z3 resource units spent on this property (deterministic)
+  /// A time limit (--time-limit, --query-time-limit) or an interrupt cut
+  /// it: the verdict depends on the machine's speed.
+  bool cut_by_clock = false;
 };
 
 /// What the engine found besides the properties: a count past 255, which
@@ -124,6 +162,8 @@ struct Report {
   std::vector<double> depth_seconds;
   std::uint64_t solver_calls = 0;
   double seconds = 0;
+  std::uint64_t rlimit_units = 0;         // Z3 resource units of every check together
+  std::uint64_t probe_rlimit_units = 0;   // of which the diameter probe's
 };
 
 /// Whether the engine can check a property, and if not why (one line).
