@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "xpmc/kilobot_abstraction/toml_text.hpp"
+
 // toml++ header-only, without exceptions (as kilobot_abstraction reads it).
 #define TOML_HEADER_ONLY 1
 #define TOML_EXCEPTIONS 0
@@ -20,6 +22,11 @@ class SpecReader {
   }
 
   std::optional<ReportSpec> read() {
+    // what toml++ 3.3 must not see (toml_text.hpp)
+    if (const auto p = kilobot::toml_text_problem(file_.text())) {
+      d_.error("report-syntax", file_.range_at(p->line, p->column), p->message);
+      return std::nullopt;
+    }
     auto parsed = toml::parse(std::string_view(file_.text()), file_.name());
     if (!parsed) {
       const auto& e = parsed.error();

@@ -284,6 +284,7 @@ class FsmReader : TomlReader {
   FsmReader(const model::SourceFile& file, model::Diagnostics& d) : TomlReader(file, d, "fsm-value") {}
 
   std::optional<Fsm> read() {
+    if (!text_ok("fsm-syntax")) return std::nullopt;
     auto parsed = toml::parse(std::string_view(file_.text()), file_.name());
     if (!parsed) {
       const auto& e = parsed.error();

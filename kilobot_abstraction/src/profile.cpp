@@ -114,6 +114,7 @@ class ProfileReader : TomlReader {
   ProfileReader(const model::SourceFile& file, model::Diagnostics& d) : TomlReader(file, d, "profile-value") {}
 
   std::optional<Profile> read() {
+    if (!text_ok("profile-syntax")) return std::nullopt;
     auto parsed = toml::parse(std::string_view(file_.text()), file_.name());
     if (!parsed) {
       const auto& e = parsed.error();

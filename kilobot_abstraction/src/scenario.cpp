@@ -11,6 +11,7 @@ class ScenarioReader : TomlReader {
   ScenarioReader(const model::SourceFile& file, model::Diagnostics& d) : TomlReader(file, d, "scenario-value") {}
 
   std::optional<Scenario> read() {
+    if (!text_ok("scenario-syntax")) return std::nullopt;
     auto parsed = toml::parse(std::string_view(file_.text()), file_.name());
     if (!parsed) {
       const auto& e = parsed.error();

@@ -17,6 +17,7 @@
 #define TOML_EXCEPTIONS 0
 #include <toml++/toml.h>
 
+#include "xpmc/kilobot_abstraction/toml_text.hpp"
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/source.hpp"
 
@@ -28,6 +29,15 @@ class TomlReader {
       : file_(file), d_(d), code_(std::move(code)) {}
 
   model::SourceRange at(const toml::source_position& pos) const { return file_.range_at(pos.line, pos.column); }
+  /// The text passes toml_text.hpp's check (what toml++ must not see);
+  /// else an error of `syntax_code` at the problem.
+  bool text_ok(const char* syntax_code) {
+    if (const auto p = toml_text_problem(file_.text())) {
+      d_.error(syntax_code, file_.range_at(p->line, p->column), p->message);
+      return false;
+    }
+    return true;
+  }
   void error(const toml::node* node, std::string message) {
     d_.error(code_, node ? at(node->source().begin) : model::SourceRange{}, std::move(message));
   }

@@ -97,6 +97,9 @@ class Scanner {
         continue;  // any other character is looked at as itself
       }
       if (!triple && c == '\n') return;  // an unterminated string: the parser says so
+      // toml++ asks its broken whitespace table about a string's characters
+      // too: after a backslash, and when an error makes it look ahead for
+      // the end of a token, which can run into a string
       if (risky_code_point()) {
         return fail(fmt::format("U+{:04X} in a string: the TOML parser (toml++ 3.3) cannot read it safely; write it "
                                 "as \\u{:04X} in a \"...\" string",
@@ -124,9 +127,7 @@ class Scanner {
     return 0xFFFD;
   }
   // toml++ 3.3.0's is_non_ascii_horizontal_whitespace reaches unreachable
-  // code for these code points (its table has holes there), and it asks
-  // about a string's characters too (a multi-line string's line-ending
-  // backslash skips whitespace).
+  // code for these code points (its table has holes there).
   bool risky_code_point() const {
     if (static_cast<unsigned char>(t_[i_]) < 0x80) return false;
     const std::uint32_t c = code_point();

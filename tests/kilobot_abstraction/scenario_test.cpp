@@ -179,8 +179,10 @@ TEST(Scenario, BadValuesAreLocatedErrors) {
       {"messages = [[\"R\", 3]]\n", "scenario-value", 1, 19, "must be a non-empty string"},
       {"messages = [[\"R\", \"R\"]]\n", "scenario-value", 1, 19, "'R' is twice in the same set"},
       {"[[tick]]\nmessages = [\"G\", \"G\"]\n", "scenario-value", 2, 18, "'G' is twice in the same set"},
-      // columns count bytes: the second "é" begins at byte 20 (code point 19)
-      {"messages = [[\"\xc3\xa9\", \"\xc3\xa9\"]]\n", "scenario-value", 1, 20, "is twice in the same set"},
+      // columns count bytes: the second "中" (3 bytes each) begins at byte 21 (code point 19)
+      {"messages = [[\"\xe4\xb8\xad\", \"\xe4\xb8\xad\"]]\n", "scenario-value", 1, 21, "is twice in the same set"},
+      // a character that toml++ 3.3 cannot read safely (toml_text.hpp): refused where it is
+      {"messages = [[\"\xc3\xa9\"]]\n", "scenario-syntax", 1, 15, "write it as \\u00E9"},
       {"rate = 3\n", "scenario-value", 1, 8, "'rate' must be a table"},
       {"rate = { at_most = 1 }\n", "scenario-value", 1, 8, "'rate' must be a table"},
       {"rate = { at_most = 3, per = 2 }\n", "scenario-value", 1, 8, "'at_most' (3) is more than 'per' (2)"},

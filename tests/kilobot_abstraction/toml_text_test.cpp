@@ -8,6 +8,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "xpmc/kilobot_abstraction/fsm.hpp"
+#include "xpmc/kilobot_abstraction/profile.hpp"
+#include "xpmc/kilobot_abstraction/scenario.hpp"
 #include "xpmc/kilobot_abstraction/toml_text.hpp"
 
 namespace {
@@ -38,6 +41,11 @@ TEST(TomlText, InputsThatBreakTomlPlusPlusAreRefusedWhereTheyGoWrong) {
       {"a = [1,}]\n", 1, 8, "'}' where the array expects"},
       {"a = [ # c\n } ]\n", 2, 2, "'}' where the array expects"},
       {"links = [\n  [0, 3],\n  [}\n]\n", 3, 4, "'}' where the array expects"},
+      // in a string: toml++ asks its whitespace table after a backslash and when it looks ahead
+      {"s = \"\"\"\\\\\\\xef\xbb\x9f]\"\"\"\n", 1, 11, "U+FEDF in a string"},
+      {"s = \"\"\"a \\\n  \xc3\xa9\"\"\"\n", 2, 3, "write it as \\u00E9"},
+      {"x = \"\xc3\xa9\"\n", 1, 6, "U+00E9 in a string"},
+      {"x = '\xef\xb3\xbf'\n", 1, 6, "U+FCFF in a string"},
   };
   for (const auto& c : cases) {
     const auto p = toml_text_problem(c.text);
@@ -50,8 +58,8 @@ TEST(TomlText, InputsThatBreakTomlPlusPlusAreRefusedWhereTheyGoWrong) {
 
 TEST(TomlText, ValidTomlIsLeftToTheParser) {
   for (const char* ok : {
-           "x = \"\xc3\xa9\"\n", "x = '\xc3\xa9'\n", "# \xc3\xa9\n", "\"\xc3\xa9\" = 1\n", "x = \"\"\"\n\xc3\xa9 \\\" ]\n\"\"\"\n",
-           "x = '''\n\xc3\xa9 [[[\n'''\n", "\xef\xbb\xbfx = 1\n", "[a]\n[[b.c]]\n[ \"q\" ]\n['lit']\n[]\n",
+           "x = \"\\u00e9 \xe4\xb8\xad \xd7\xa9\"\n", "x = '\xe4\xb8\xad'\n", "# \xc3\xa9 \xef\xb3\xbf\n", "\"\xe4\xb8\xad\" = 1\n", "x = \"\"\"\n\xe4\xb8\xad \\\" ]\n\"\"\"\n",
+           "x = '''\n\xe4\xb8\xad [[[\n'''\n", "\xef\xbb\xbfx = 1\n", "[a]\n[[b.c]]\n[ \"q\" ]\n['lit']\n[]\n",
            "links = [[0, 3], [0, 4],\n  [1, 4], # c\n]\n", "a = [1, 2,]\nb = { c = [ ], d = { } }\n",
            "s = \"a\\\"b]}\"\nt = 'c\\'\n[u]\n", "x = \"\"\"a\"\"\"\"\n[y]\n",
        }) {
@@ -62,7 +70,10 @@ TEST(TomlText, ValidTomlIsLeftToTheParser) {
   std::size_t files = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(XPMC_SOURCE_DIR)) {
     const auto path = entry.path();
-    if (path.extension() != ".toml" || path.string().find("/build") != std::string::npos) continue;
+    if (path.extension() != ".toml" || path.string().find("/build") != std::string::npos ||
+        path.string().find("/tests/fuzz/regressions/") != std::string::npos) {  // bad on purpose
+      continue;
+    }
     std::ifstream in(path, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();
@@ -72,6 +83,26 @@ TEST(TomlText, ValidTomlIsLeftToTheParser) {
     ++files;
   }
   EXPECT_GT(files, 10u);
+}
+
+// The readers run the check first: a located syntax error, and toml++ never
+// sees the text (under the sanitizers, it would abort the test).
+TEST(TomlText, EveryTomlReaderReportsItAsASyntaxError) {
+  using xpmc::model::Diagnostics;
+  using xpmc::model::SourceFile;
+  for (const char* text : {"name = \"x\"\n[[[robot]]\n", "a = [}]\n", "x = 1 \xc3\xa9\n", "s = \"\"\"\\\xef\xbb\x9f\"\"\"\n"}) {
+    const SourceFile file("t.toml", text);
+    Diagnostics a, b, c;
+    EXPECT_FALSE(xpmc::kilobot::parse_scenario(file, a));
+    EXPECT_FALSE(xpmc::kilobot::parse_profile(file, b));
+    EXPECT_FALSE(xpmc::kilobot::parse_fsm(file, c));
+    for (const auto* d : {&a, &b, &c}) {
+      ASSERT_EQ(d->all().size(), 1u) << text;
+      const auto& x = d->all()[0];
+      EXPECT_NE(x.code.find("-syntax"), std::string::npos) << x.code;
+      EXPECT_EQ(x.range.begin.line, xpmc::kilobot::toml_text_problem(text)->line);
+    }
+  }
 }
 
 }  // namespace

@@ -8,8 +8,16 @@
 //     string and a comment (`é = 1`, `x = 1 é`);
 //   - a table header whose `[` or `[[` is not followed by a key or `]`
 //     (`[[[robot]]`, `[ # ...`, `[{x]`);
-//   - a `}` where an array expects a value (`a = [}`, `a = [1, }`).
-// Each is invalid TOML, so refusing it changes no valid file's meaning.
+//   - a `}` where an array expects a value (`a = [}`, `a = [1, }`);
+//   - in a string, a code point of U+00A1..U+0499 (accented Latin letters
+//     among them), U+2C5E..U+2FFF, U+3001..U+3057 or U+FB26..U+FEFE:
+//     toml++'s whitespace table has holes there, and it asks that table
+//     about a string's characters after a backslash and when an error makes
+//     it look ahead for the end of a token.
+// The first three are invalid TOML. The last is valid TOML, refused all the
+// same with the \uXXXX escape to write instead (the message says so): a
+// "\u00E9" in a "..." string reads as the same text. Comments may hold any
+// character.
 #pragma once
 
 #include <cstdint>
