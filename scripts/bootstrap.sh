@@ -59,6 +59,9 @@ case "$mode" in
     cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DXPMC_BUILD_TESTS=OFF -DXPMC_UNITY=ON >/dev/null
     cmake --build build/release -j "$jobs" --target xpmc
     python3 scripts/check_example.py build/release/cli/xpmc build/artifacts
+    # The black-box mutation test at full size on the release build: a few
+    # hundred seeded mutations per input kind (tests/mutation/mutate.py).
+    python3 tests/mutation/mutate.py build/release/cli/xpmc . build/mutation --cases 200 --seed 7 --timeout 60
     ;;
   *)
     echo "usage: bash scripts/bootstrap.sh example|test" >&2
