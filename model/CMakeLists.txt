@@ -10,6 +10,7 @@ xpmc_module(model
     src/printer.cpp
     src/source.cpp
     src/step.cpp
+    src/suggest.cpp
     src/summary.cpp
     src/validate.cpp
     src/wildcard.cpp
