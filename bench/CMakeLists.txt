@@ -38,6 +38,16 @@ if(XPMC_BUILD_TESTS)
   set_tests_properties(bench.lts_smoke PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "minimise/trace/det/n:1000")
 endif()
 
+# Reading large inputs: a colony of 10^4 to 10^6 agents and an FSM of 10^4
+# to 10^6 states (a plain program: one run per size, time per item).
+add_executable(xpmc_load_bench load_bench.cpp)
+target_link_libraries(xpmc_load_bench PRIVATE xpmc::kilobot_abstraction xpmc_flags)
+target_include_directories(xpmc_load_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(XPMC_BUILD_TESTS)
+  add_test(NAME bench.load_smoke COMMAND xpmc_load_bench all 10000)
+  set_tests_properties(bench.load_smoke PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "fsm +10000")
+endif()
+
 # The SMT engine: the depth BMC reaches on the segregation robot's loop in
 # a solver-time budget, with integers and with 8-bit vectors (a plain
 # program: one long run per theory, not a repeated measurement).

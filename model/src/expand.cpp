@@ -1,5 +1,7 @@
 #include "xpmc/model/expand.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "xpmc/model/wildcard.hpp"
@@ -89,13 +91,53 @@ Program map_names(const Program& p, F&& f) {
 
 }  // namespace
 
-std::optional<Model> expand(const Model& model, const ExpandOptions& options, Diagnostics& diagnostics) {
+namespace {
+
+bool valid_options(const Model& model, const ExpandOptions& options, Diagnostics& diagnostics) {
   if (options.robots == 0 || options.own_id >= options.robots) {
     diagnostics.error("expand-options", model.name.range,
                       fmt::format("robot id {} is not one of the {} robot id{} 0..{}", options.own_id, options.robots,
                                   options.robots == 1 ? "" : "s", options.robots == 0 ? 0 : options.robots - 1));
-    return std::nullopt;
+    return false;
   }
+  return true;
+}
+
+bool any_wild(const std::vector<Name>& names) {
+  return std::any_of(names.begin(), names.end(), [](const Name& n) { return wildcard_forms(n.value) != kWildcardNone; });
+}
+bool any_wild(const std::optional<Multiset>& set) { return set && any_wild(set->items); }
+
+}  // namespace
+
+bool has_wildcards(const Model& model) {
+  if (any_wild(model.global_env) || any_wild(model.in_global_env) || any_wild(model.out_global_env)) return true;
+  for (const auto& colony : model.colonies) {
+    if ((colony.alphabet && any_wild(colony.alphabet->items)) || any_wild(colony.env)) return true;
+    for (const auto& agent : colony.agents) {
+      if (any_wild(agent.objects.items)) return true;
+      for (const auto& program : agent.programs) {
+        for (const auto& r : program.rules) {
+          for (const SimpleRule* s : {&r.first, r.alternative ? &*r.alternative : nullptr}) {
+            if (s && (wildcard_forms(s->lhs.value) != kWildcardNone || wildcard_forms(s->rhs.value) != kWildcardNone)) {
+              return true;
+            }
+          }
+        }
+      }
+    }
+  }
+  return false;
+}
+
+std::optional<Model> expand(Model&& model, const ExpandOptions& options, Diagnostics& diagnostics) {
+  if (!valid_options(model, options, diagnostics)) return std::nullopt;
+  if (!has_wildcards(model)) return std::move(model);
+  return expand(static_cast<const Model&>(model), options, diagnostics);
+}
+
+std::optional<Model> expand(const Model& model, const ExpandOptions& options, Diagnostics& diagnostics) {
+  if (!valid_options(model, options, diagnostics)) return std::nullopt;
   const std::string own = std::to_string(options.own_id);
   std::vector<std::string> ids;
   for (std::uint32_t id : wildcard_ids(options)) ids.push_back(std::to_string(id));

@@ -69,11 +69,22 @@ std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics) {
   std::vector<Token> tokens;
   const std::string_view text(file.text());
   const auto size = static_cast<std::uint32_t>(text.size());
-  auto range = [&](std::uint32_t begin, std::uint32_t end) { return SourceRange{file.location(begin), end - begin}; };
+  tokens.reserve(size / 2 + 1);  // at most one token per byte; about one per 1.5 to 5 bytes
+  // the line and where it starts, kept as the scan goes (tokens never span lines)
+  std::uint32_t line = 1, line_start = 0;
+  auto range = [&](std::uint32_t begin, std::uint32_t end) {
+    return SourceRange{SourceLocation{begin, line, begin - line_start + 1}, end - begin};
+  };
   std::uint32_t i = 0;
   while (i < size) {
     const char c = text[i];
-    if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
+    if (c == '\n') {
+      ++i;
+      ++line;
+      line_start = i;
+      continue;
+    }
+    if (c == ' ' || c == '\t' || c == '\r') {
       ++i;
       continue;
     }
@@ -115,7 +126,7 @@ std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics) {
     }
     const Spelled* match = nullptr;
     for (const auto& p : kPunctuation) {
-      if (p.kind != TokenKind::end_of_file && text.substr(i, p.text.size()) == p.text) {
+      if (p.kind != TokenKind::end_of_file && p.text[0] == c && text.substr(i, p.text.size()) == p.text) {
         match = &p;
         break;
       }

@@ -13,8 +13,12 @@ namespace xpmc::model {
 
 LoadResult load(const SourceFile& file, const LoadOptions& options) {
   LoadResult result;
-  result.model = parse(file, result.diagnostics);
-  if (result.model) validate(*result.model, result.diagnostics, options.validate);
+  result.model = parse(file, result.diagnostics, options.stop);
+  if (result.model) {
+    ValidateOptions validate_options = options.validate;
+    if (options.stop) validate_options.stop = options.stop;
+    validate(*result.model, result.diagnostics, validate_options);
+  }
   if (options.strict) result.diagnostics.promote_warnings("lenient-");
   return result;
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <charconv>
 #include <string_view>
+#include <type_traits>
+#include <unordered_set>
 
 #include <fmt/format.h>
 
@@ -18,10 +20,30 @@ constexpr std::uint64_t kMaxCapacity = 1'000'000;
 
 struct SyntaxError {};
 
+// What a message says a part of the file is ("the objects of agent 'a'"),
+// formatted only when a message needs it: most items of a large file need
+// none, and formatting each would cost more than parsing it.
+class Describe {
+ public:
+  Describe(std::string_view text) : text_(text) {}
+  Describe(const char* text) : text_(text) {}
+  Describe(const std::string& text) : text_(text) {}
+  // A callable returning the text; it must outlive the Describe.
+  template <class F>
+    requires std::is_invocable_r_v<std::string, const F&>
+  Describe(const F& make) : make_(&make), call_([](const void* f) { return (*static_cast<const F*>(f))(); }) {}
+  std::string str() const { return call_ ? call_(make_) : std::string(text_); }
+
+ private:
+  std::string_view text_;
+  const void* make_ = nullptr;
+  std::string (*call_)(const void*) = nullptr;
+};
+
 class Parser {
  public:
-  Parser(const SourceFile& file, std::vector<Token> tokens, Diagnostics& diagnostics)
-      : file_(file), tokens_(std::move(tokens)), diagnostics_(diagnostics) {}
+  Parser(const SourceFile& file, std::vector<Token> tokens, Diagnostics& diagnostics, const StopCheck& stop)
+      : file_(file), tokens_(std::move(tokens)), diagnostics_(diagnostics), stop_(stop) {}
 
   Model parse_file();
 
@@ -54,8 +76,8 @@ class Parser {
   [[noreturn]] void fail_expected(std::string_view what) {
     fail("syntax", peek().range, fmt::format("expected {}, found {}", what, describe(peek())));
   }
-  const Token& expect(TokenKind kind, std::string_view what) {
-    if (!at(kind)) fail_expected(what);
+  const Token& expect(TokenKind kind, const Describe& what) {
+    if (!at(kind)) fail_expected(what.str());
     return advance();
   }
 
@@ -78,9 +100,9 @@ class Parser {
     return tokens_.size();
   }
 
-  std::vector<Name> parse_names(std::string_view what, SourceRange& braces);
-  NameList parse_name_list(std::string_view what);
-  Multiset parse_multiset(std::string_view what);
+  std::vector<Name> parse_names(const Describe& what, SourceRange& braces);
+  NameList parse_name_list(const Describe& what);
+  Multiset parse_multiset(const Describe& what);
   Name parse_single_name(std::string_view key);
   Located<std::uint32_t> parse_capacity();
   SimpleRule parse_simple_rule();
@@ -89,7 +111,7 @@ class Parser {
   Agent parse_agent(const Name& name);
   void parse_colony_body(Colony& colony);
   void parse_swarm_body(Model& model);
-  void end_item(std::string_view what);
+  void end_item(const Describe& what);
   template <class IsItem>
   bool skip_unknown(const Token& first, std::string_view block, std::string code, std::string subject,
                     IsItem is_item);
@@ -100,6 +122,7 @@ class Parser {
   const SourceFile& file_;
   std::vector<Token> tokens_;
   Diagnostics& diagnostics_;
+  StopPoll stop_;
   std::size_t pos_ = 0;
   bool cut_ = false;  // Lulu stopped reading at a ';' it did not expect: nothing more is defined
 };
@@ -107,29 +130,31 @@ class Parser {
 // `{ name, name, ... }`. Lulu collects the names up to the ';' that follows
 // and ignores commas and braces, so a missing, doubled or trailing comma and
 // a missing '}' are leniencies.
-std::vector<Name> Parser::parse_names(std::string_view what, SourceRange& braces) {
-  const Token& open = expect(TokenKind::left_brace, fmt::format("'{{' to start {}", what));
+std::vector<Name> Parser::parse_names(const Describe& what, SourceRange& braces) {
+  const Token& open = expect(TokenKind::left_brace, [&] { return fmt::format("'{{' to start {}", what.str()); });
   std::vector<Name> names;
   std::vector<std::pair<SourceRange, std::string>> missing_commas;  // reported once the list is well closed
   bool comma_pending = false;  // a comma was read since the last name
   const Token* last_comma = nullptr;
   for (;;) {
+    stop_.poll();
     const Token& t = peek();
     if (t.kind == TokenKind::identifier) {
       if (peek(1).kind == TokenKind::assign) {
-        auto& d = diagnostics_.error("syntax", after_previous(), fmt::format("missing '}}' at the end of {}", what));
+        auto& d = diagnostics_.error("syntax", after_previous(), fmt::format("missing '}}' at the end of {}", what.str()));
         d.notes.push_back(DiagnosticNote{open.range, "opened here"});
         throw SyntaxError{};
       }
       if (!names.empty() && !comma_pending) {
         missing_commas.emplace_back(
-            t.range, fmt::format("missing ',' before '{}' in {} (Lulu accepts names without separators)", t.text, what));
+            t.range, fmt::format("missing ',' before '{}' in {} (Lulu accepts names without separators)", t.text,
+                                    what.str()));
       }
       names.push_back(name_of(advance()));
       comma_pending = false;
     } else if (t.kind == TokenKind::comma) {
       if (names.empty() || comma_pending) {
-        diagnostics_.warning("lenient-extra-comma", t.range, fmt::format("extra ',' in {} (Lulu ignores it)", what));
+        diagnostics_.warning("lenient-extra-comma", t.range, fmt::format("extra ',' in {} (Lulu ignores it)", what.str()));
       }
       last_comma = &advance();
       comma_pending = true;
@@ -137,12 +162,13 @@ std::vector<Name> Parser::parse_names(std::string_view what, SourceRange& braces
       for (auto& [range, message] : missing_commas) diagnostics_.warning("lenient-list-comma", range, std::move(message));
       if (comma_pending && !names.empty()) {
         diagnostics_.warning("lenient-trailing-comma", last_comma->range,
-                             fmt::format("trailing ',' at the end of {} (Lulu ignores it)", what));
+                             fmt::format("trailing ',' at the end of {} (Lulu ignores it)", what.str()));
       }
       if (t.kind == TokenKind::semicolon) {
         // Lulu's list ends at the ';' anyway; the ';' stays for the item.
         auto& d = diagnostics_.warning("lenient-missing-brace", after_previous(),
-                                       fmt::format("missing '}}' at the end of {} (Lulu ends the list at the ';')", what));
+                                       fmt::format("missing '}}' at the end of {} (Lulu ends the list at the ';')",
+                                                   what.str()));
         d.notes.push_back(DiagnosticNote{open.range, "opened here"});
         braces = span_from(open.range);
         return names;
@@ -153,27 +179,27 @@ std::vector<Name> Parser::parse_names(std::string_view what, SourceRange& braces
       fail("syntax", t.range,
            fmt::format("expected an object name in {}, found number {} (Lulu would silently drop it; "
                        "object names start with a letter or '_')",
-                       what, t.text));
+                       what.str(), t.text));
     } else {
-      fail_expected(fmt::format("a name, ',' or '}}' in {}", what));
+      fail_expected(fmt::format("a name, ',' or '}}' in {}", what.str()));
     }
   }
 }
 
-NameList Parser::parse_name_list(std::string_view what) {
+NameList Parser::parse_name_list(const Describe& what) {
   NameList list;
   list.items = parse_names(what, list.range);
   return list;
 }
 
-Multiset Parser::parse_multiset(std::string_view what) {
+Multiset Parser::parse_multiset(const Describe& what) {
   Multiset set;
   set.items = parse_names(what, set.range);
   return set;
 }
 
 Name Parser::parse_single_name(std::string_view key) {
-  return name_of(expect(TokenKind::identifier, fmt::format("an object name after '{} ='", key)));
+  return name_of(expect(TokenKind::identifier, [&] { return fmt::format("an object name after '{} ='", key); }));
 }
 
 Located<std::uint32_t> Parser::parse_capacity() {
@@ -205,7 +231,7 @@ SimpleRule Parser::parse_simple_rule() {
                      lhs.text, describe(op)));
   }
   advance();
-  rule.rhs = name_of(expect(TokenKind::identifier, fmt::format("an object name after '{}'", op.text)));
+  rule.rhs = name_of(expect(TokenKind::identifier, [&] { return fmt::format("an object name after '{}'", op.text); }));
   rule.range = span(lhs.range, rule.rhs.range);
   return rule;
 }
@@ -248,11 +274,11 @@ Program Parser::parse_program() {
 Agent Parser::parse_agent(const Name& name) {
   Agent agent;
   agent.name = name;
-  const std::string what = fmt::format("the objects of agent '{}'", name.value);
-  const Token& open = expect(TokenKind::left_paren, fmt::format("'(' to start agent '{}'", name.value));
+  const auto what = [&] { return fmt::format("the objects of agent '{}'", name.value); };
+  const Token& open = expect(TokenKind::left_paren, [&] { return fmt::format("'(' to start agent '{}'", name.value); });
   agent.objects = parse_multiset(what);
   if (!at(TokenKind::semicolon)) {
-    fail("syntax", after_previous(), fmt::format("expected ';' after {}, found {}", what, describe(peek())));
+    fail("syntax", after_previous(), fmt::format("expected ';' after {}, found {}", what(), describe(peek())));
   }
   advance();
   bool comma_pending = false;
@@ -307,7 +333,7 @@ Agent Parser::parse_agent(const Name& name) {
 // Every item ends with ';'. Lulu reads an item up to its ';', so an item
 // whose ';' is missing before the block's '}' runs on into what follows:
 // harmless when nothing after it defines anything, an error otherwise.
-void Parser::end_item(std::string_view what) {
+void Parser::end_item(const Describe& what) {
   if (at(TokenKind::semicolon)) {
     advance();
     return;
@@ -316,16 +342,17 @@ void Parser::end_item(std::string_view what) {
     const SourceRange where = after_previous();
     const std::size_t assign = next_assign(pos_);
     if (assign != tokens_.size()) {
-      lost_definition(assign, fmt::format("the ';' after {} is missing, so Lulu reads on into what follows", what),
+      lost_definition(assign,
+                      fmt::format("the ';' after {} is missing, so Lulu reads on into what follows", what.str()),
                       where, "the ';' is missing here");
     }
     diagnostics_.warning("lenient-missing-semicolon", where,
                          fmt::format("missing ';' after {} (Lulu reads on to the next ';', which defines nothing "
                                      "more here)",
-                                     what));
+                                     what.str()));
     return;
   }
-  fail("syntax", after_previous(), fmt::format("expected ';' after {}, found {}", what, describe(peek())));
+  fail("syntax", after_previous(), fmt::format("expected ';' after {}, found {}", what.str(), describe(peek())));
 }
 
 void Parser::lost_definition(std::size_t assign, std::string why, const SourceRange& cause, std::string note) {
@@ -399,14 +426,15 @@ bool is_key(const std::string_view (&keys)[N], std::string_view word) {
 void Parser::parse_colony_body(Colony& colony) {
   const std::string block = fmt::format("colony '{}'", colony.name.value);
   const Token& open = expect(TokenKind::left_brace, fmt::format("'{{' to start {}", block));
+  std::unordered_set<std::string_view> listed;  // the names B lists, once it is read
   // What Lulu reads as an item of a colony: its keys, and the agents B names
   // (or anything written as an agent, which validation then checks against B).
   auto is_item = [&](std::size_t i) {
     const std::string_view word = tokens_[i].text;
-    return is_key(kColonyKeys, word) || (colony.agent_names && colony.agent_names->contains(word)) ||
-           tokens_[i + 2].kind == TokenKind::left_paren;
+    return is_key(kColonyKeys, word) || listed.contains(word) || tokens_[i + 2].kind == TokenKind::left_paren;
   };
   for (;;) {
+    stop_.poll();
     const Token& t = peek();
     if (t.kind == TokenKind::right_brace) {
       colony.range = span(colony.name.range, advance().range);
@@ -458,10 +486,13 @@ void Parser::parse_colony_body(Colony& colony) {
     } else if (k == "B") {
       const bool dup = check_duplicate(colony.agent_names, key);
       auto list = parse_name_list(fmt::format("the agent list B of {}", block));
-      if (!dup) colony.agent_names = std::move(list);
-    } else if (at(TokenKind::left_paren) || (colony.agent_names && colony.agent_names->contains(k))) {
+      if (!dup) {
+        colony.agent_names = std::move(list);
+        for (const auto& n : colony.agent_names->items) listed.insert(n.value);
+      }
+    } else if (at(TokenKind::left_paren) || listed.contains(k)) {
       colony.agents.push_back(parse_agent(name_of(key)));
-      end_item(fmt::format("agent '{}'", k));
+      end_item([&] { return fmt::format("agent '{}'", k); });
       continue;
     } else {
       if (skip_unknown(key, block, "lenient-unknown-key", fmt::format("unknown key '{}'", k), is_item)) {
@@ -477,12 +508,13 @@ void Parser::parse_colony_body(Colony& colony) {
 void Parser::parse_swarm_body(Model& model) {
   const std::string block = "the P swarm";
   const Token& open = expect(TokenKind::left_brace, "'{' to start the P swarm");
+  std::unordered_set<std::string_view> listed;  // the names C lists, once it is read
   auto is_item = [&](std::size_t i) {
     const std::string_view word = tokens_[i].text;
-    return is_key(kSwarmKeys, word) || (model.colony_names && model.colony_names->contains(word)) ||
-           tokens_[i + 2].kind == TokenKind::left_brace;
+    return is_key(kSwarmKeys, word) || listed.contains(word) || tokens_[i + 2].kind == TokenKind::left_brace;
   };
   for (;;) {
+    stop_.poll();
     const Token& t = peek();
     if (t.kind == TokenKind::right_brace) {
       advance();
@@ -515,8 +547,11 @@ void Parser::parse_swarm_body(Model& model) {
     } else if (k == "C") {
       const bool dup = check_duplicate(model.colony_names, key);
       auto list = parse_name_list("the colony list C");
-      if (!dup) model.colony_names = std::move(list);
-    } else if (at(TokenKind::left_brace) || (model.colony_names && model.colony_names->contains(k))) {
+      if (!dup) {
+        model.colony_names = std::move(list);
+        for (const auto& n : model.colony_names->items) listed.insert(n.value);
+      }
+    } else if (at(TokenKind::left_brace) || listed.contains(k)) {
       Colony colony;
       colony.name = name_of(key);
       parse_colony_body(colony);
@@ -570,11 +605,12 @@ Model Parser::parse_file() {
 
 }  // namespace
 
-std::optional<Model> parse(const SourceFile& file, Diagnostics& diagnostics) {
+std::optional<Model> parse(const SourceFile& file, Diagnostics& diagnostics, const StopCheck& stop) {
   const std::size_t errors_before = diagnostics.error_count();
   std::vector<Token> tokens = lex(file, diagnostics);
   if (diagnostics.error_count() != errors_before) return std::nullopt;
-  Parser parser(file, std::move(tokens), diagnostics);
+  StopPoll(stop).now();
+  Parser parser(file, std::move(tokens), diagnostics, stop);
   try {
     return parser.parse_file();
   } catch (const SyntaxError&) {

@@ -14,11 +14,7 @@ std::uint8_t wildcard_forms(std::string_view name) noexcept {
   return forms;
 }
 
-namespace {
-
-// Replaces each wildcard and each run of digits by '#', merging neighbours:
-// two names that can denote the same object have the same shape.
-std::string shape(std::string_view name) {
+std::string wildcard_shape(std::string_view name) {
   std::string out;
   out.reserve(name.size());
   auto mark = [&] {
@@ -50,12 +46,10 @@ std::string shape(std::string_view name) {
   return out;
 }
 
-}  // namespace
-
 bool may_denote_same(std::string_view a, std::string_view b) {
   if (a == b) return true;
   if (wildcard_forms(a) == kWildcardNone && wildcard_forms(b) == kWildcardNone) return false;
-  return shape(a) == shape(b);
+  return wildcard_shape(a) == wildcard_shape(b);
 }
 
 }  // namespace xpmc::model

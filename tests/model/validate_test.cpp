@@ -412,4 +412,33 @@ TEST(ValidateTest, ElementaryObjectIsAlwaysInTheEnvironment) {
   EXPECT_EQ(p.diagnostics.all().size(), 0u) << dump(p.diagnostics);
 }
 
+// Issue 20, item 14: the flow analysis wakes only the programs that wait
+// for a name where it arrives, and wildcards by their shape. What it finds
+// stays what it was.
+TEST(ValidateTest, Item14_WildcardsStillFlowByShapeBetweenAgents) {
+  // `giver` puts S_%id (a wildcard) into env; `taker` waits there for S_3
+  // (exact) and, after it, `other` for B_* (a wildcard) that nobody puts
+  const Parsed p = validate_text(
+      "pi = { A = {t, S_*, B_*}; e = e; f = f; n = 1; env = {}; B = {giver, taker, other};\n"
+      "  giver = ({e}; < e->S_%id >, < S_%id<->e >);\n"
+      "  taker = ({e}; < e<->S_3 >, < S_3->t >);\n"
+      "  other = ({e}; < e<->B_* >); }");
+  const auto impossible = with_code(p.diagnostics, "impossible-program");
+  ASSERT_EQ(impossible.size(), 1u) << dump(p.diagnostics);
+  EXPECT_EQ(impossible[0]->range.begin.line, 4u);
+  EXPECT_NE(impossible[0]->message.find("'B_*' can never be in env"), std::string::npos) << impossible[0]->message;
+}
+
+TEST(ValidateTest, Item14_AnObjectArrivingInOneAgentDoesNotWakeAnother) {
+  // both agents wait for x in themselves; only `a` ever holds it
+  const Parsed p = validate_text(
+      "pi = { A = {x}; e = e; f = f; n = 1; env = {}; B = {a, b};\n"
+      "  a = ({e}; < e->x >, < x->e >);\n"
+      "  b = ({e}; < e->e >, < x->e >); }");
+  const auto impossible = with_code(p.diagnostics, "impossible-program");
+  ASSERT_EQ(impossible.size(), 1u) << dump(p.diagnostics);
+  EXPECT_EQ(impossible[0]->range.begin.line, 3u);
+  EXPECT_NE(impossible[0]->message.find("agent 'b' can never hold 'x'"), std::string::npos) << impossible[0]->message;
+}
+
 }  // namespace

@@ -39,5 +39,12 @@ std::vector<std::uint32_t> wildcard_ids(const ExpandOptions& options);
 /// Positions are kept, so diagnostics on the expanded model point at the
 /// source.
 std::optional<Model> expand(const Model& model, const ExpandOptions& options, Diagnostics& diagnostics);
+/// The same, moving the model when it has no wildcard: nothing to expand,
+/// and a model of a million agents is not copied.
+std::optional<Model> expand(Model&& model, const ExpandOptions& options, Diagnostics& diagnostics);
+
+/// Whether any name of `model` has a wildcard (summary.hpp's `wildcards`,
+/// without building the summary).
+bool has_wildcards(const Model& model);
 
 }  // namespace xpmc::model

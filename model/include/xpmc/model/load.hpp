@@ -8,6 +8,7 @@
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/model.hpp"
 #include "xpmc/model/source.hpp"
+#include "xpmc/model/stop.hpp"
 #include "xpmc/model/validate.hpp"
 
 namespace xpmc::model {
@@ -17,7 +18,10 @@ struct LoadOptions {
   bool strict = false;
   /// What validation assumes about the world outside the colony; by default
   /// the Lulu Kilobot firmware's input layer.
-  ValidateOptions validate{kilobot_input_layer()};
+  ValidateOptions validate{kilobot_input_layer(), {}};
+  /// Polled now and then while parsing and validating; when it says to
+  /// stop, load throws Stopped (a time limit that covers loading).
+  StopCheck stop = {};
 };
 
 struct LoadResult {
@@ -26,7 +30,7 @@ struct LoadResult {
   bool ok() const noexcept { return model.has_value() && !diagnostics.has_errors(); }
 };
 
-/// Parses and validates `file`.
+/// Parses and validates `file`, in about linear time in its size.
 LoadResult load(const SourceFile& file, const LoadOptions& options = {});
 
 /// Largest input read, in bytes: positions are 32-bit.

@@ -13,12 +13,15 @@
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/model.hpp"
 #include "xpmc/model/source.hpp"
+#include "xpmc/model/stop.hpp"
 
 namespace xpmc::model {
 
 /// Parses `file`. Returns the model unless a syntax error stopped the parse
 /// (then `diagnostics` holds the error). A returned model may still carry
-/// errors (duplicate keys, say): check `diagnostics.has_errors()`.
-std::optional<Model> parse(const SourceFile& file, Diagnostics& diagnostics);
+/// errors (duplicate keys, say): check `diagnostics.has_errors()`. Takes
+/// about linear time in the size of the file; polls `stop` now and then
+/// and throws Stopped when it says to stop.
+std::optional<Model> parse(const SourceFile& file, Diagnostics& diagnostics, const StopCheck& stop = {});
 
 }  // namespace xpmc::model

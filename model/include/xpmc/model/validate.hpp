@@ -6,6 +6,7 @@
 
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/model.hpp"
+#include "xpmc/model/stop.hpp"
 
 namespace xpmc::model {
 
@@ -21,6 +22,8 @@ struct ExternalInput {
 struct ValidateOptions {
   /// Inputs the impossible-program check must assume can happen.
   std::vector<ExternalInput> external_inputs;
+  /// Polled now and then; when it says to stop, validate throws Stopped.
+  StopCheck stop = {};
 };
 
 /// The input module of the Lulu Kilobot firmware: `msg_distance` turns
@@ -39,6 +42,7 @@ const std::vector<ExternalInput>& kilobot_input_layer();
 /// never run because a rule needs an object that no multiset or rule can
 /// ever bring where the rule needs it (`options.external_inputs` and, for
 /// `in_global_env`, messages from other robots, count as bringing objects).
+/// Takes about linear time in the size of the model.
 void validate(const Model& model, Diagnostics& diagnostics, const ValidateOptions& options = {});
 
 }  // namespace xpmc::model

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 namespace xpmc::model {
@@ -16,6 +17,12 @@ enum WildcardForm : std::uint8_t {
 };
 
 std::uint8_t wildcard_forms(std::string_view name) noexcept;
+
+/// The name with each wildcard and each run of digits replaced by '#'
+/// (neighbours merged): two names that can denote the same object have the
+/// same shape, so may_denote_same(a, b) is a == b, or, when either has a
+/// wildcard, equal shapes.
+std::string wildcard_shape(std::string_view name);
 
 /// True when some expansion of `a` may equal some expansion of `b`, robot
 /// ids being decimal numbers. Exact for names without wildcards; for names
