@@ -7,9 +7,12 @@
 #include <limits>
 #include <numeric>
 #include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "toml_reader.hpp"
+#include "xpmc/model/suggest.hpp"
 
 namespace xpmc::kilobot {
 
@@ -256,21 +259,6 @@ std::vector<Entry> in_file_order(const toml::table& t) {
   return out;
 }
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  std::iota(row.begin(), row.end(), std::size_t{0});
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
 constexpr std::array<std::string_view, 8> kRootKeys{"name",    "initial", "latch", "initial_event",
                                                     "sensors", "state",   "event", "transition"};
 constexpr std::array<std::string_view, 4> kStateKeys{"name", "led", "motion", "broadcast"};
@@ -281,7 +269,8 @@ constexpr std::string_view kMotions = "stop, straight, left, right";
 
 class FsmReader : TomlReader {
  public:
-  FsmReader(const model::SourceFile& file, model::Diagnostics& d) : TomlReader(file, d, "fsm-value") {}
+  FsmReader(const model::SourceFile& file, model::Diagnostics& d, const model::StopCheck& stop)
+      : TomlReader(file, d, "fsm-value"), stop_(stop) {}
 
   std::optional<Fsm> read() {
     auto parsed = toml::parse(std::string_view(file_.text()), file_.name());
@@ -290,6 +279,7 @@ class FsmReader : TomlReader {
       d_.error("fsm-syntax", at(e.source().begin), std::string(e.description()));
       return std::nullopt;
     }
+    stop_.now();
     const toml::table& root = parsed.table();
     fsm_.name = file_.name();
     const bool root_ok = known_keys(root, kRootKeys, "an FSM file");
@@ -343,18 +333,6 @@ class FsmReader : TomlReader {
 
   static model::SourceRange file_start() { return {}; }
 
-  // The value's whole extent when it stays on one line, else its start.
-  model::SourceRange range_of(const toml::source_region& region) const {
-    model::SourceRange r = at(region.begin);
-    const model::SourceRange end = at(region.end);
-    if (end.begin.line == r.begin.line && end.begin.offset > r.begin.offset) {
-      r.length = end.begin.offset - r.begin.offset;
-    }
-    return r;
-  }
-  model::SourceRange range_of(const toml::node& n) const { return range_of(n.source()); }
-  model::SourceRange range_of(const toml::key& k) const { return range_of(k.source()); }
-
   // Whether every key of `t` is one of `known`; each other one is an error
   // that suggests the nearest known key. A table with a typo gets no
   // "missing" errors (set typo_), which would only repeat it.
@@ -371,23 +349,13 @@ class FsmReader : TomlReader {
   bool check_key(const toml::key& key, std::span<const std::string_view> known, std::string_view where) {
     const std::string_view k = key.str();
     if (std::find(known.begin(), known.end(), k) != known.end()) return true;
-    std::string_view nearest;
-    std::size_t best = 3;  // suggest only a near miss: a typo, a plural
-    for (std::string_view candidate : known) {
-      const std::size_t dist = edit_distance(k, candidate);
-      if (dist < best) {
-        best = dist;
-        nearest = candidate;
-      }
-    }
+    const std::string hint = model::did_you_mean(k, known);
     std::string all;
     for (std::size_t i = 0; i < known.size(); ++i) {
       all += fmt::format("{}{}", i == 0 ? "" : i + 1 == known.size() ? " and " : ", ", known[i]);
     }
     d_.error("fsm-key", range_of(key),
-             nearest.empty()
-                 ? fmt::format("unknown key '{}' in {} (it has {})", k, where, all)
-                 : fmt::format("unknown key '{}' in {}: did you mean '{}'? (it has {})", k, where, nearest, all));
+             fmt::format("unknown key '{}' in {}{} (it has {})", k, where, hint, all));
     return false;
   }
 
@@ -422,18 +390,30 @@ class FsmReader : TomlReader {
            std::none_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) <= ' ' || c == '\x7f'; });
   }
 
+  // Names are looked up in hash tables, never by a scan: a machine of a
+  // million states reads in about linear time.
   FsmObject intern(const std::string& name) {
-    if (auto o = fsm_.find_object(name)) return *o;
-    fsm_.objects.push_back(name);
-    return static_cast<FsmObject>(fsm_.objects.size() - 1);
+    const auto [it, inserted] = object_ids_.try_emplace(name, static_cast<FsmObject>(fsm_.objects.size()));
+    if (inserted) fsm_.objects.push_back(name);
+    return it->second;
   }
-
-  std::optional<std::uint32_t> find_sensor(std::string_view request) const {
-    for (std::size_t i = 0; i < fsm_.sensors.size(); ++i) {
-      if (fsm_.objects[fsm_.sensors[i].request] == request) return static_cast<std::uint32_t>(i);
-    }
-    return std::nullopt;
+  std::optional<FsmObject> find_object(const std::string& name) const { return lookup(object_ids_, name); }
+  std::optional<std::uint32_t> find_state(const std::string& name) const { return lookup(state_ids_, name); }
+  std::optional<std::uint32_t> find_event(const std::string& name) const { return lookup(event_ids_, name); }
+  std::optional<std::uint32_t> find_sensor(const std::string& request) const {
+    const auto o = find_object(request);
+    if (!o) return std::nullopt;
+    const auto it = sensor_of_request_.find(*o);
+    if (it == sensor_of_request_.end()) return std::nullopt;
+    return it->second;
   }
+  static std::optional<std::uint32_t> lookup(const std::unordered_map<std::string, std::uint32_t>& ids,
+                                             const std::string& name) {
+    const auto it = ids.find(name);
+    if (it == ids.end()) return std::nullopt;
+    return it->second;
+  }
+  void poll() { stop_.poll(); }
 
   std::string responses_of(std::uint32_t sensor) const {
     std::string out;
@@ -469,11 +449,13 @@ class FsmReader : TomlReader {
       FsmSensor s;
       s.where = range_of(*key);
       s.request = intern(request);
+      std::unordered_set<FsmObject> answers;
       for (const auto& item : *a) {
+        poll();
         auto r = name_value(item, "an answer");
         if (!r) continue;
         const FsmObject o = intern(*r);
-        if (std::find(s.responses.begin(), s.responses.end(), o) != s.responses.end()) {
+        if (!answers.insert(o).second) {
           d_.error("fsm-duplicate", range_of(item),
                    fmt::format("'{}' is twice among the answers of '{}'", *r, request));
           continue;
@@ -481,12 +463,15 @@ class FsmReader : TomlReader {
         s.responses.push_back(o);
       }
       // kept even when an answer was wrong, so that events and guards naming the sensor do not cascade
+      sensor_of_request_.try_emplace(s.request, static_cast<std::uint32_t>(fsm_.sensors.size()));
+      answers_.push_back(std::move(answers));
       fsm_.sensors.push_back(std::move(s));
     }
   }
 
   // [[event]]: name, and message = OBJECT or sensor = REQUEST with answer = RESPONSE.
   void read_event(const toml::table& t) {
+    poll();
     known_keys(t, kEventKeys, "an [[event]]");
     const toml::node* name = t.get("name");
     if (!name) {
@@ -498,7 +483,7 @@ class FsmReader : TomlReader {
     FsmEvent e;
     e.name = *n;
     e.where = range_of(*name);
-    if (auto previous = fsm_.find_event(e.name)) {
+    if (auto previous = find_event(e.name)) {
       d_.error("fsm-duplicate", e.where, fmt::format("event '{}' is defined twice", e.name))
           .notes.push_back({fsm_.events[*previous].where, "first defined here"});
       return;
@@ -537,11 +522,13 @@ class FsmReader : TomlReader {
       ok = false;
     }
     if (ok) {
-      for (const FsmEvent& other : fsm_.events) {
-        if (other.kind != e.kind || other.object != e.object ||
-            (e.kind == FsmEvent::Kind::answer && other.sensor != e.sensor)) {
-          continue;
-        }
+      // what raises the event: a message's object, or a sensor's answer
+      const std::uint64_t raiser = e.kind == FsmEvent::Kind::message
+                                       ? e.object
+                                       : (std::uint64_t{e.sensor} + 1) << 32 | e.object;
+      const auto [it, fresh] = raised_by_.try_emplace(raiser, static_cast<std::uint32_t>(fsm_.events.size()));
+      if (!fresh) {
+        const FsmEvent& other = fsm_.events[it->second];
         d_.error(
               "fsm-duplicate", range_of(message ? *message : *answer),
               e.kind == FsmEvent::Kind::message
@@ -549,9 +536,9 @@ class FsmReader : TomlReader {
                   : fmt::format("answer '{}' of '{}' already raises event '{}'", fsm_.objects[e.object],
                                 fsm_.objects[fsm_.sensors[e.sensor].request], other.name))
             .notes.push_back({other.where, "that event is defined here"});
-        break;
       }
     }
+    event_ids_.try_emplace(e.name, static_cast<std::uint32_t>(fsm_.events.size()));
     fsm_.events.push_back(std::move(e));  // even when wrong: transitions naming it do not cascade
   }
 
@@ -567,18 +554,22 @@ class FsmReader : TomlReader {
                      const std::string& answer, std::uint32_t& sensor, FsmObject& response) {
     auto s = find_sensor(request);
     if (!s) {
+      model::NearestName near(request);
+      for (const FsmSensor& other : fsm_.sensors) near.consider(fsm_.objects[other.request]);
       d_.error(
           "fsm-unknown-sensor", request_at,
           fsm_.sensors.empty()
               ? fmt::format("no sensor '{}': declare it under [sensors] as {} = [\"ANSWER\", ...]", request, request)
-              : fmt::format("no sensor '{}' under [sensors]", request));
+              : fmt::format("no sensor '{}' under [sensors]{}", request, near.did_you_mean()));
       return false;
     }
-    const auto o = fsm_.find_object(answer);
-    const auto& rs = fsm_.sensors[*s].responses;
-    if (!o || std::find(rs.begin(), rs.end(), *o) == rs.end()) {
+    const auto o = find_object(answer);
+    if (!o || !answers_[*s].contains(*o)) {
+      model::NearestName near(answer);
+      for (FsmObject r : fsm_.sensors[*s].responses) near.consider(fsm_.objects[r]);
       d_.error("fsm-answer", range_of(answer_node),
-               fmt::format("sensor '{}' does not answer '{}' (it answers {})", request, answer, responses_of(*s)));
+               fmt::format("sensor '{}' does not answer '{}'{} (it answers {})", request, answer, near.did_you_mean(),
+                           responses_of(*s)));
       return false;
     }
     sensor = *s;
@@ -588,6 +579,7 @@ class FsmReader : TomlReader {
 
   // [[state]]: name, led, motion, broadcast.
   void read_state(const toml::table& t) {
+    poll();
     known_keys(t, kStateKeys, "a [[state]]");
     const toml::node* name = t.get("name");
     if (!name) {
@@ -603,12 +595,13 @@ class FsmReader : TomlReader {
     FsmState s;
     s.name = *n;
     s.where = range_of(*name);
-    if (auto previous = fsm_.find_state(s.name)) {
+    if (auto previous = find_state(s.name)) {
       d_.error("fsm-duplicate", s.where, fmt::format("state '{}' is defined twice", s.name))
           .notes.push_back({fsm_.states[*previous].where, "first defined here"});
       return;
     }
     read_action(t, s.action);
+    state_ids_.try_emplace(s.name, static_cast<std::uint32_t>(fsm_.states.size()));
     fsm_.states.push_back(std::move(s));
   }
 
@@ -652,11 +645,12 @@ class FsmReader : TomlReader {
         return;
       }
       std::vector<FsmObject> objects;
+      std::unordered_set<FsmObject> seen;
       for (const auto& item : *list) {
         auto name = name_value(item, "an object in 'broadcast'");
         if (!name) continue;
         const FsmObject o = intern(*name);
-        if (std::find(objects.begin(), objects.end(), o) != objects.end()) {
+        if (!seen.insert(o).second) {
           d_.error("fsm-duplicate", range_of(item), fmt::format("'{}' is twice in 'broadcast'", *name));
           continue;
         }
@@ -710,14 +704,14 @@ class FsmReader : TomlReader {
     return state_named(*name, range_of(n));
   }
   std::optional<std::uint32_t> state_named(std::string_view name, model::SourceRange where) {
-    if (auto s = fsm_.find_state(name)) return s;
+    if (auto s = find_state(std::string(name))) return s;
     d_.error("fsm-unknown-state", where, fmt::format("no state '{}'{}", name, suggestion(name, states_names())));
     return std::nullopt;
   }
   std::optional<std::uint32_t> event_ref(const toml::node& n) {
     auto name = name_value(n, "an event");
     if (!name) return std::nullopt;
-    if (auto e = fsm_.find_event(*name)) return e;
+    if (auto e = find_event(*name)) return e;
     std::vector<std::string_view> names;
     for (const auto& e : fsm_.events) names.push_back(e.name);
     d_.error("fsm-unknown-event", range_of(n), fmt::format("no event '{}'{}", *name, suggestion(*name, names)));
@@ -729,20 +723,12 @@ class FsmReader : TomlReader {
     return names;
   }
   static std::string suggestion(std::string_view name, const std::vector<std::string_view>& names) {
-    std::string_view nearest;
-    std::size_t best = std::max<std::size_t>(2, name.size() / 3) + 1;
-    for (std::string_view candidate : names) {
-      const std::size_t dist = edit_distance(name, candidate);
-      if (dist < best) {
-        best = dist;
-        nearest = candidate;
-      }
-    }
-    return nearest.empty() ? std::string() : fmt::format(": did you mean '{}'?", nearest);
+    return model::did_you_mean(name, names);
   }
 
   // [[transition]]: from, on, to, guard, and led / motion / broadcast overrides.
   void read_transition(const toml::table& t) {
+    poll();
     known_keys(t, kTransitionKeys, "a [[transition]]");
     FsmTransition tr;
     TransitionSource src;
@@ -820,7 +806,9 @@ class FsmReader : TomlReader {
       return false;
     }
     bool ok = true;
+    std::unordered_set<std::uint32_t> named;
     for (const auto& item : *list) {
+      poll();
       if (item.value<std::string>() == "*") {
         d_.error("fsm-value", range_of(item), "write from = \"*\" on its own: it already means every state");
         ok = false;
@@ -831,7 +819,7 @@ class FsmReader : TomlReader {
         ok = false;
         continue;
       }
-      if (std::find(tr.from.begin(), tr.from.end(), *s) != tr.from.end()) {
+      if (!named.insert(*s).second) {
         d_.error("fsm-duplicate", range_of(item), fmt::format("state '{}' is twice in 'from'", fsm_.states[*s].name));
         ok = false;
         continue;
@@ -867,26 +855,52 @@ class FsmReader : TomlReader {
 
   // An earlier transition from the same state on the same event whose
   // guards are among this one's fires whenever this one could: from that
-  // state this one never fires.
+  // state this one never fires. The earlier transitions are kept per
+  // (event, state), so each is compared only with those it competes with.
   void warn_unreachable_transitions() {
+    struct Earlier {
+      std::optional<std::size_t> unguarded;  // the first one without guards
+      std::vector<std::size_t> guarded;      // those with guards, before it
+    };
+    std::unordered_map<std::uint64_t, Earlier> earlier_of;  // (event, state)
+    const auto key = [](std::uint32_t event, std::uint32_t state) { return std::uint64_t{event} << 32 | state; };
     for (std::size_t j = 0; j < fsm_.transitions.size(); ++j) {
       const FsmTransition& later = fsm_.transitions[j];
+      const auto weaker = [&](std::size_t i) {
+        return std::all_of(fsm_.transitions[i].guards.begin(), fsm_.transitions[i].guards.end(),
+                           [&](const FsmGuard& g) {
+                             return std::any_of(later.guards.begin(), later.guards.end(), [&](const FsmGuard& h) {
+                               return g.sensor == h.sensor && g.response == h.response;
+                             });
+                           });
+      };
       std::vector<std::pair<std::uint32_t, std::size_t>> shadowed;  // (from entry, earlier transition)
       for (std::size_t f = 0; f < sources_[j].from.size(); ++f) {
+        poll();
         const std::uint32_t state = sources_[j].from[f].first;
-        for (std::size_t i = 0; i < j; ++i) {
-          const FsmTransition& earlier = fsm_.transitions[i];
-          if (earlier.event != later.event) continue;
-          if (std::find(earlier.from.begin(), earlier.from.end(), state) == earlier.from.end()) continue;
-          const bool weaker = std::all_of(earlier.guards.begin(), earlier.guards.end(), [&](const FsmGuard& g) {
-            return std::any_of(later.guards.begin(), later.guards.end(),
-                               [&](const FsmGuard& h) { return g.sensor == h.sensor && g.response == h.response; });
-          });
-          if (weaker) {
-            shadowed.emplace_back(static_cast<std::uint32_t>(f), i);
-            never_.emplace_back(j, state);
+        const auto it = earlier_of.find(key(later.event, state));
+        if (it == earlier_of.end()) continue;
+        // the first earlier one that shadows it, in file order
+        std::optional<std::size_t> first;
+        for (std::size_t i : it->second.guarded) {
+          poll();
+          if (weaker(i)) {
+            first = i;
             break;
           }
+        }
+        if (!first) first = it->second.unguarded;
+        if (!first) continue;
+        shadowed.emplace_back(static_cast<std::uint32_t>(f), *first);
+        never_.insert(key(static_cast<std::uint32_t>(j), state));
+      }
+      for (const auto& [state, node] : sources_[j].from) {
+        Earlier& e = earlier_of[key(later.event, state)];
+        if (e.unguarded) continue;  // it shadows everything after it
+        if (later.guards.empty()) {
+          e.unguarded = j;
+        } else {
+          e.guarded.push_back(j);
         }
       }
       const std::string& event = fsm_.events[later.event].name;
@@ -914,17 +928,21 @@ class FsmReader : TomlReader {
   // States no chain of transitions leads to from the initial state (events
   // and guards aside, but not the transitions that never fire from a state).
   void warn_unreachable_states() {
+    std::vector<std::vector<std::uint32_t>> leaving(fsm_.states.size());  // per state, its transitions
+    for (std::uint32_t t = 0; t < fsm_.transitions.size(); ++t) {
+      for (std::uint32_t s : fsm_.transitions[t].from) {
+        poll();
+        if (!never_.contains(std::uint64_t{t} << 32 | s)) leaving[s].push_back(t);
+      }
+    }
     std::vector<bool> seen(fsm_.states.size(), false);
     std::vector<std::uint32_t> todo{fsm_.initial};
     seen[fsm_.initial] = true;
     while (!todo.empty()) {
       const std::uint32_t s = todo.back();
       todo.pop_back();
-      for (const FsmTransition& t : fsm_.transitions) {
-        if (std::find(t.from.begin(), t.from.end(), s) == t.from.end()) continue;
-        const std::pair<std::size_t, std::uint32_t> here(static_cast<std::size_t>(&t - fsm_.transitions.data()), s);
-        if (std::find(never_.begin(), never_.end(), here) != never_.end()) continue;
-        for (const FsmWeighted& target : t.to) {
+      for (std::uint32_t t : leaving[s]) {
+        for (const FsmWeighted& target : fsm_.transitions[t].to) {
           if (!seen[target.value]) {
             seen[target.value] = true;
             todo.push_back(target.value);
@@ -944,17 +962,23 @@ class FsmReader : TomlReader {
   Fsm fsm_;
   bool typo_ = false;                                         // the table being read has an unknown key
   std::vector<TransitionSource> sources_;                     // parallel to fsm_.transitions
-  std::vector<std::pair<std::size_t, std::uint32_t>> never_;  // (transition, state): never fires from there
+  std::unordered_set<std::uint64_t> never_;                   // (transition, state): never fires from there
+  std::unordered_map<std::string, std::uint32_t> object_ids_, state_ids_, event_ids_;
+  std::unordered_map<FsmObject, std::uint32_t> sensor_of_request_;  // request object -> sensor
+  std::vector<std::unordered_set<FsmObject>> answers_;              // per sensor, its answers
+  std::unordered_map<std::uint64_t, std::uint32_t> raised_by_;      // what raises an event -> the event
+  model::StopPoll stop_;
 };
 
 }  // namespace
 
-std::optional<Fsm> parse_fsm(const model::SourceFile& file, model::Diagnostics& diagnostics) {
+std::optional<Fsm> parse_fsm(const model::SourceFile& file, model::Diagnostics& diagnostics,
+                             const model::StopCheck& stop) {
   // Read into a local list so the diagnostics come out in the order of the
   // file (the reader visits the parts in dependency order: sensors, events,
   // states, transitions).
   model::Diagnostics local;
-  auto fsm = FsmReader(file, local).read();
+  auto fsm = FsmReader(file, local, stop).read();
   std::vector<model::Diagnostic> all = local.all();
   std::stable_sort(all.begin(), all.end(), [](const model::Diagnostic& a, const model::Diagnostic& b) {
     return a.range.begin.offset < b.range.begin.offset;

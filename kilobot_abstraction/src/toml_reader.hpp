@@ -28,6 +28,17 @@ class TomlReader {
       : file_(file), d_(d), code_(std::move(code)) {}
 
   model::SourceRange at(const toml::source_position& pos) const { return file_.range_at(pos.line, pos.column); }
+  // The value's whole extent when it stays on one line, else its start.
+  model::SourceRange range_of(const toml::source_region& region) const {
+    model::SourceRange r = at(region.begin);
+    const model::SourceRange end = at(region.end);
+    if (end.begin.line == r.begin.line && end.begin.offset > r.begin.offset) {
+      r.length = end.begin.offset - r.begin.offset;
+    }
+    return r;
+  }
+  model::SourceRange range_of(const toml::node& n) const { return range_of(n.source()); }
+  model::SourceRange range_of(const toml::key& k) const { return range_of(k.source()); }
   void error(const toml::node* node, std::string message) {
     d_.error(code_, node ? at(node->source().begin) : model::SourceRange{}, std::move(message));
   }

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "../../bench/scale_workload.hpp"
+
 namespace {
 
 namespace kb = xpmc::kilobot;
@@ -1100,6 +1102,134 @@ TEST(FsmReact, OutcomesEqualButForTheWeightAreMerged) {
   // zero weights are a programming error, reported, not a division by zero
   f.transitions[0].to[0].weight = 0;
   EXPECT_THROW(kb::react(f, {0, std::nullopt}, m, {}), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------
+// Issue 20: names resolve with a "did you mean", and large machines read in
+// near-linear time
+
+TEST(Hardening, Item3_FsmNamesSuggestTheNearestKnownOne) {
+  const std::string base = "initial = \"RED\"\n[sensors]\nd_all = [\"S_all\", \"B_all\"]\n"
+                           "[[state]]\nname = \"RED\"\n[[event]]\nname = \"NEAR\"\nsensor = \"d_all\"\nanswer = \"S_all\"\n";
+  struct Case {
+    std::string text, code, says;
+  };
+  const Case cases[] = {
+      {base + "[[transition]]\nfrom = \"RED\"\non = \"NAER\"\nto = \"RED\"\n", "fsm-unknown-event",
+       "no event 'NAER': did you mean 'NEAR'?"},
+      {base + "[[transition]]\nfrom = \"RDE\"\non = \"NEAR\"\nto = \"RED\"\n", "fsm-unknown-state",
+       "no state 'RDE': did you mean 'RED'?"},
+      {base + "[[transition]]\nfrom = \"RED\"\non = \"NEAR\"\nto = \"RED\"\nguard = { d_al = \"S_all\" }\n",
+       "fsm-unknown-sensor", "no sensor 'd_al' under [sensors]: did you mean 'd_all'?"},
+      {base + "[[transition]]\nfrom = \"RED\"\non = \"NEAR\"\nto = \"RED\"\nguard = { d_all = \"s_all\" }\n",
+       "fsm-answer", "sensor 'd_all' does not answer 's_all': did you mean 'S_all'?"},
+  };
+  for (const auto& c : cases) {
+    Diagnostics d;
+    const SourceFile file("names.toml", c.text);
+    EXPECT_FALSE(kb::parse_fsm(file, d)) << c.text;
+    ASSERT_EQ(d.error_count(), 1u) << xpmc::model::render(d, file);
+    EXPECT_EQ(d.all()[0].code, c.code) << xpmc::model::render(d, file);
+    EXPECT_NE(d.all()[0].message.find(c.says), std::string::npos) << d.all()[0].message;
+  }
+}
+
+// How often a stop check that never stops is called while reading a ring
+// of `states` states. The reader polls it once per unit of work (a table, a
+// name in `from`, an earlier transition compared), so a reading four times
+// as large must do about four times as much (a 70 000-state FSM took 60 s
+// before: a search per name and per earlier transition). Speed itself is
+// bench/load_bench.cpp's (bench/README.md).
+std::uint64_t fsm_stop_calls(std::size_t states, kb::Fsm& machine, Diagnostics& d) {
+  const SourceFile file("ring.toml", xpmc::workload::fsm_ring(states));
+  std::uint64_t calls = 0;
+  auto read = kb::parse_fsm(file, d, [&calls] {
+    ++calls;
+    return false;
+  });
+  EXPECT_TRUE(read) << xpmc::model::render(d, file);
+  if (read) machine = std::move(*read);
+  return calls;
+}
+
+TEST(Hardening, Item14_TheFsmReaderDoesLinearWork) {
+  kb::Fsm small_machine, large_machine;
+  Diagnostics small_d, large_d;
+  const std::uint64_t small = fsm_stop_calls(1000, small_machine, small_d);
+  const std::uint64_t large = fsm_stop_calls(4000, large_machine, large_d);
+  ASSERT_GT(small, 2u);
+  // linear: 4 times the work (give or take a call: the check is called every
+  // 1024 polls); quadratic: 16 times
+  EXPECT_LE(large, 5 * small + 2) << small << " then " << large;
+  EXPECT_GE(large + 2, 3 * small) << small << " then " << large;
+  // and reads what it should: every state, every transition, and the
+  // warnings as before: the last transition, from "*", never fires (the
+  // ring leaves every state first); every state is entered
+  EXPECT_EQ(large_machine.states.size(), 4000u);
+  EXPECT_EQ(large_machine.transitions.size(), 4001u);
+  EXPECT_EQ(large_machine.find_state("S3999"), 3999u);
+  ASSERT_EQ(large_d.all().size(), 1u);
+  EXPECT_EQ(large_d.all()[0].code, "fsm-unreachable-transition");
+  EXPECT_NE(large_d.all()[0].message.find("from every state"), std::string::npos) << large_d.all()[0].message;
+}
+
+TEST(Hardening, Item14_AStopCheckStopsTheFsmReader) {
+  const SourceFile file("ring.toml", xpmc::workload::fsm_ring(2000));
+  Diagnostics d;
+  EXPECT_THROW(kb::parse_fsm(file, d, [] { return true; }), xpmc::model::Stopped);
+  int calls = 0;
+  EXPECT_THROW(kb::parse_fsm(file, d, [&calls] { return ++calls > 3; }), xpmc::model::Stopped);
+  EXPECT_EQ(calls, 4);
+}
+
+TEST(Hardening, Item14_ShadowingIsFoundPerStateAndEventInFileOrder) {
+  // the per-(event, state) index reports the same earlier transition as a
+  // scan of all earlier ones did: the first, in file order, whose guards
+  // are among the later one's
+  const auto text = std::string(R"(initial = "A"
+[sensors]
+d = ["S", "B"]
+l = ["L", "D"]
+[[state]]
+name = "A"
+[[state]]
+name = "B"
+[[event]]
+name = "E"
+message = "R"
+[[transition]]
+from = "A"
+on = "E"
+guard = { d = "S", l = "L" }
+to = "B"
+[[transition]]
+from = ["A", "B"]
+on = "E"
+guard = { d = "S" }
+to = "A"
+[[transition]]
+from = "A"
+on = "E"
+to = "B"
+[[transition]]
+from = ["B", "A"]
+on = "E"
+guard = { d = "S", l = "D" }
+to = "B"
+)");
+  Diagnostics d;
+  const SourceFile file("shadow.toml", text);
+  ASSERT_TRUE(kb::parse_fsm(file, d)) << xpmc::model::render(d, file);
+  std::vector<std::string> got;
+  for (const auto& x : d.all()) {
+    got.push_back(std::to_string(x.range.begin.line) + " " + x.message.substr(0, x.message.find(':')) + " " +
+                  std::to_string(x.notes.empty() ? 0 : x.notes[0].range.begin.line));
+  }
+  // the fourth transition: from B shadowed by the second (line 17), from A
+  // by the second too (it comes before the third, unguarded, one)
+  EXPECT_EQ(got, (std::vector<std::string>{"27 this transition never fires from 'B' 17",
+                                           "27 this transition never fires from 'A' 17"}))
+      << xpmc::model::render(d, file);
 }
 
 }  // namespace

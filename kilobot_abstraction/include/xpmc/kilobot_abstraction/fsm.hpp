@@ -33,6 +33,7 @@
 #include "xpmc/kilobot_abstraction/profile.hpp"
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/source.hpp"
+#include "xpmc/model/stop.hpp"
 
 namespace xpmc::kilobot {
 
@@ -155,8 +156,11 @@ std::vector<FsmReaction> react(const Fsm& fsm, const FsmStatus& now, std::span<c
                                std::span<const FsmObject> answers);
 
 /// Reads an FSM file (TOML, docs/fsm.md). Errors are located at their line
-/// and column; nothing is returned then.
-std::optional<Fsm> parse_fsm(const model::SourceFile& file, model::Diagnostics& diagnostics);
+/// and column; nothing is returned then. Reading takes about linear time in
+/// the size of the file; it polls `stop` now and then and throws
+/// model::Stopped when it says to stop.
+std::optional<Fsm> parse_fsm(const model::SourceFile& file, model::Diagnostics& diagnostics,
+                             const model::StopCheck& stop = {});
 
 /// The built-in FSMs by name: "segregation" (semantics.md section 8, with
 /// its quirks) and "dispersion" (the paper's FSM firmware for dispersion:
