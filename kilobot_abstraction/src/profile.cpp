@@ -129,6 +129,7 @@ class ProfileReader : TomlReader {
       error(t.get("extends"), fmt::format("'extends' is \"kilobot\" or \"none\", not \"{}\"", extends));
     }
     p.name = file_.name();
+    p.file = std::make_shared<const model::SourceFile>(file_);
     for (const auto& [key, value] : t) {
       const std::string_view k = key.str();
       if (k == "extends") continue;
@@ -141,7 +142,10 @@ class ProfileReader : TomlReader {
           }
         }
       } else if (k == "end") {
-        if (auto s = string_value(value, k)) p.end_object = *s;
+        if (auto s = string_value(value, k)) {
+          p.end_object = *s;
+          wrote(p, ProfileName::Role::end_object, *s, value);
+        }
       } else if (k == "message_id_limit") {
         if (auto n = integer_value(value, k, 1, 256)) p.message_id_limit = static_cast<std::uint32_t>(*n);
       } else if (k == "count_limit") {
@@ -149,9 +153,11 @@ class ProfileReader : TomlReader {
       } else if (k == "input") {
         read_inputs(value, p);
       } else if (k == "motion") {
-        read_output(value, "motion", p.motion_agent, p.motion_objects, kMotions);
+        read_output(value, "motion", p, ProfileName::Role::motion_agent, ProfileName::Role::motion_object,
+                    p.motion_agent, p.motion_objects, kMotions);
       } else if (k == "led") {
-        read_output(value, "led", p.led_agent, p.led_objects, kColours);
+        read_output(value, "led", p, ProfileName::Role::led_agent, ProfileName::Role::led_object, p.led_agent,
+                    p.led_objects, kColours);
       } else {
         error(&value, fmt::format("unknown key '{}' (a profile has extends, delivery, end, message_id_limit, "
                                   "count_limit, [[input]], [motion] and [led])",
@@ -159,6 +165,10 @@ class ProfileReader : TomlReader {
       }
     }
     if (d_.has_errors()) return std::nullopt;
+    // in the order of the file (toml++ keeps a table's keys sorted)
+    std::stable_sort(p.written.begin(), p.written.end(), [](const ProfileName& a, const ProfileName& b) {
+      return a.where.begin.offset < b.where.begin.offset;
+    });
     return p;
   }
 
@@ -194,6 +204,14 @@ class ProfileReader : TomlReader {
       if (!agent || !request || in.responses.empty()) continue;
       in.agent = *agent;
       in.request = *request;
+      wrote(p, ProfileName::Role::input_agent, in.agent, *t.get("agent"));
+      wrote(p, ProfileName::Role::input_request, in.request, *t.get("request"), in.agent);
+      const toml::array* responses = t.get("responses")->as_array();
+      for (std::size_t i = 0; i < responses->size(); ++i) {
+        if (auto r = responses->get(i)->value<std::string>()) {
+          wrote(p, ProfileName::Role::input_response, *r, *responses->get(i), in.agent);
+        }
+      }
       auto it = std::find_if(p.inputs.begin(), p.inputs.end(),
                              [&](const InputAnswer& x) { return x.agent == in.agent && x.request == in.request; });
       if (it != p.inputs.end()) {
@@ -206,9 +224,18 @@ class ProfileReader : TomlReader {
 
   // [motion] / [led]: agent, and objects = { OBJECT = "meaning", ... }, which
   // replace the profile's objects for that output when given.
+  void wrote(Profile& p, ProfileName::Role role, const std::string& name, const toml::node& where,
+             std::string agent = {}) {
+    p.written.push_back(ProfileName{role, name, range_of(where), std::move(agent)});
+  }
+  void wrote(Profile& p, ProfileName::Role role, const std::string& name, const toml::key& where) {
+    p.written.push_back(ProfileName{role, name, range_of(where), {}});
+  }
+
   template <typename E, std::size_t N>
-  void read_output(const toml::node& value, std::string_view what, std::string& agent,
-                   std::vector<OutputObject<E>>& objects, const Names<E, N>& names) {
+  void read_output(const toml::node& value, std::string_view what, Profile& p, ProfileName::Role agent_role,
+                   ProfileName::Role object_role, std::string& agent, std::vector<OutputObject<E>>& objects,
+                   const Names<E, N>& names) {
     const toml::table* t = value.as_table();
     if (!t) {
       error(&value, fmt::format("'{}' must be a table: write it as [{}]", what, what));
@@ -216,7 +243,10 @@ class ProfileReader : TomlReader {
     }
     for (const auto& [key, v] : *t) {
       if (key.str() == "agent") {
-        if (auto s = string_value(v, "agent")) agent = *s;
+        if (auto s = string_value(v, "agent")) {
+          agent = *s;
+          wrote(p, agent_role, *s, v);
+        }
       } else if (key.str() == "objects") {
         const toml::table* o = v.as_table();
         if (!o || o->empty()) {
@@ -232,6 +262,7 @@ class ProfileReader : TomlReader {
             continue;
           }
           read.push_back(OutputObject<E>{std::string(object.str()), *m});
+          wrote(p, object_role, std::string(object.str()), object);
         }
         objects = std::move(read);
       } else {

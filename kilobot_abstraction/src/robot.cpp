@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <bit>
 #include <stdexcept>
+#include <unordered_set>
 #include <utility>
 
 #include <fmt/format.h>
+
+#include "xpmc/model/suggest.hpp"
 
 namespace xpmc::kilobot {
 
@@ -189,23 +192,102 @@ bool RobotLoop::resolve_colony(model::Diagnostics& d) {
   for (const auto& o : profile_.led_objects) {
     if (auto id = m.find_object(o.object)) led_objects_.emplace_back(*id, o.meaning);
   }
+  check_profile_names(d);
   return true;
+}
+
+// The names the profile's file wrote, against the colony (docs/kilobot.md).
+// An agent the colony lacks is an error: the motors, the LED or the input
+// it names would never do anything, and a property about them would hold
+// vacuously. An object the colony never mentions is a warning: that entry
+// can never apply, which is fine for a profile that serves several
+// colonies, and a typo otherwise. Both are located in the profile's file,
+// with the colony's nearest name.
+void RobotLoop::check_profile_names(model::Diagnostics& d) const {
+  const auto& m = *model_;
+  std::unordered_set<std::string_view> agents;
+  for (const auto& a : m.agents()) agents.insert(a.name);
+  auto nearest_agent = [&](const std::string& name) {
+    model::NearestName near(name);
+    for (const auto& a : m.agents()) near.consider(a.name);
+    return near.did_you_mean();
+  };
+  auto report = [&](model::Severity severity, std::string code, const ProfileName& n, std::string message) {
+    d.report(severity, std::move(code), n.where, std::move(message)).file = profile_.file;
+  };
+  auto unknown_object = [&](const ProfileName& n, std::string_view what, std::string_view consequence) {
+    report(model::Severity::warning, "profile-unknown-object", n,
+           fmt::format("the colony has no object '{}' ({}), so {}{}", n.name, what, consequence,
+                       model::did_you_mean(n.name, m.objects())));
+  };
+  using Role = ProfileName::Role;
+  for (const ProfileName& n : profile_.written) {
+    switch (n.role) {
+      case Role::motion_agent:
+      case Role::led_agent:
+      case Role::input_agent: {
+        if (agents.contains(n.name)) break;
+        const std::string_view what = n.role == Role::motion_agent ? "[motion] agent"
+                                      : n.role == Role::led_agent  ? "[led] agent"
+                                                                   : "[[input]] agent";
+        const std::string_view consequence = n.role == Role::motion_agent ? "the robot would never move"
+                                             : n.role == Role::led_agent  ? "the LED would stay off"
+                                                                          : "nothing would answer its request";
+        report(model::Severity::error, "profile-unknown-agent", n,
+               fmt::format("the colony has no agent '{}' ({}), so {}{}", n.name, what, consequence,
+                           nearest_agent(n.name)));
+        break;
+      }
+      case Role::input_request:
+        if (agents.contains(n.agent) && !m.find_object(n.name)) {
+          unknown_object(n, fmt::format("the request of agent '{}'", n.agent), "this input never answers");
+        }
+        break;
+      case Role::input_response: {
+        if (!agents.contains(n.agent)) break;
+        const bool any = std::any_of(m.objects().begin(), m.objects().end(),
+                                     [&](const std::string& o) { return matches(n.name, o); });
+        if (!any) unknown_object(n, fmt::format("a response for agent '{}'", n.agent), "it is never given");
+        break;
+      }
+      case Role::motion_object:
+        if (motion_agent_ >= 0 && !m.find_object(n.name)) {
+          unknown_object(n, "[motion] objects", "the motion agent never holds it");
+        }
+        break;
+      case Role::led_object:
+        if (led_agent_ >= 0 && !m.find_object(n.name)) unknown_object(n, "[led] objects", "the LED agent never holds it");
+        break;
+      case Role::end_object:
+        if (!sendable_.empty() && end_ < 0) unknown_object(n, "end", "the colony's message is never sent");
+        break;
+    }
+  }
 }
 
 // The scenario, against what the controller can receive and be answered.
 void RobotLoop::resolve_scenario(const Scenario& scenario, model::Diagnostics& d) {
   const std::vector<std::string>& objects = object_names();
+  // the nearest of `ids` to a name the scenario wrote
+  auto near_of = [&](const std::string& name, const auto& ids) {
+    model::NearestName near(name);
+    for (ObjectId o : ids) near.consider(objects[o]);
+    return near;
+  };
+  auto nearest = [&](const std::string& name, const auto& ids) { return near_of(name, ids).did_you_mean(); };
   auto receivable_bit = [&](const std::string& name, model::SourceRange where) -> std::optional<std::uint32_t> {
     if (auto o = find_object(name)) {
       auto it = std::find(receivable_.begin(), receivable_.end(), *o);
       if (it != receivable_.end()) return 1u << (it - receivable_.begin());
     }
+    const std::string why = fsm_ ? "no event of the FSM is raised by it"
+                                 : "no <I=> rule of the colony takes it from in_global_env";
+    const auto near = near_of(name, receivable_);
     d.error("scenario-object", where,
-            fsm_ ? fmt::format("'{}' cannot arrive: no event of the FSM is raised by it (it can receive {})", name,
-                               names(objects, receivable_))
-                 : fmt::format("'{}' cannot arrive: no <I=> rule of the colony takes it from in_global_env (it can "
-                               "receive {})",
-                               name, names(objects, receivable_)));
+            near.found() ? fmt::format("'{}' cannot arrive{} ({}; it can receive {})", name, near.did_you_mean(), why,
+                                       names(objects, receivable_))
+                         : fmt::format("'{}' cannot arrive: {} (it can receive {})", name, why,
+                                       names(objects, receivable_)));
     return std::nullopt;
   };
   auto answer_of = [&](const std::string& request, const std::string& response, model::SourceRange where,
@@ -219,17 +301,19 @@ void RobotLoop::resolve_scenario(const Scenario& scenario, model::Diagnostics& d
       const auto& rs = answerable_[i].responses;
       if (!s || std::find(rs.begin(), rs.end(), *s) == rs.end()) {
         d.error("scenario-answer", where,
-                fmt::format("the input module does not answer '{}' with '{}' (its answers: {})", request, response,
-                            names(objects, rs)));
+                fmt::format("the input module does not answer '{}' with '{}'{} (its answers: {})", request, response,
+                            nearest(response, rs), names(objects, rs)));
         return;
       }
       out.emplace_back(i, *s);
     }
     if (!any) {
+      std::vector<ObjectId> requests;
+      for (const auto& ans : answerable_) requests.push_back(ans.request);
       d.error("scenario-answer", where,
-              fsm_ ? fmt::format("no sensor of the FSM reads '{}'", request)
-                   : fmt::format("no input agent of the colony asks '{}' (what the profile's input module answers)",
-                                 request));
+              fsm_ ? fmt::format("no sensor of the FSM reads '{}'{}", request, nearest(request, requests))
+                   : fmt::format("no input agent of the colony asks '{}'{} (what the profile's input module answers)",
+                                 request, nearest(request, requests)));
     }
   };
   if (scenario.message_sets) {

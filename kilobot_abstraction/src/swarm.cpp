@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "xpmc/model/suggest.hpp"
+
 namespace xpmc::kilobot {
 
 namespace {
@@ -65,8 +67,9 @@ SwarmLoop::SwarmLoop(std::vector<Controller> models, const Profile& profile, mod
           objects.push_back(*o);
         } else {
           diagnostics.error("swarm-message", scenario.robots[link.from].where,
-                            fmt::format("leader {} sends '{}', which the {} of robot {} does not know", link.from,
-                                        name, receiver.is_fsm() ? "FSM" : "colony", link.to));
+                            fmt::format("leader {} sends '{}', which the {} of robot {} does not know{}", link.from,
+                                        name, receiver.is_fsm() ? "FSM" : "colony", link.to,
+                                        model::did_you_mean(name, receiver.object_names())));
         }
       }
     } else {

@@ -16,7 +16,7 @@ std::string_view to_string(Severity severity) noexcept {
 }
 
 Diagnostic& Diagnostics::report(Severity severity, std::string code, SourceRange range, std::string message) {
-  items_.push_back(Diagnostic{severity, std::move(code), std::move(message), range, {}});
+  items_.push_back(Diagnostic{severity, std::move(code), std::move(message), range, {}, nullptr});
   return items_.back();
 }
 
@@ -80,7 +80,8 @@ void append_excerpt(std::string& out, const SourceFile& file, const SourceRange&
 
 }  // namespace
 
-std::string render(const Diagnostic& d, const SourceFile& file) {
+std::string render(const Diagnostic& d, const SourceFile& in) {
+  const SourceFile& file = d.file ? *d.file : in;
   std::string out = fmt::format("{}:{}:{}: {}: {}", file.name(), d.range.begin.line, d.range.begin.column,
                                 to_string(d.severity), d.message);
   if (!d.code.empty()) out += fmt::format(" [{}]", d.code);

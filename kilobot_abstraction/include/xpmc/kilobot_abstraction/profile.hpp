@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -48,6 +49,26 @@ struct OutputObject {
   friend bool operator==(const OutputObject&, const OutputObject&) = default;
 };
 
+/// A name a profile file wrote, and where: what RobotLoop resolves against
+/// the colony in the loop (an agent the colony lacks is an error, an object
+/// it never mentions a warning; docs/kilobot.md).
+struct ProfileName {
+  enum class Role : std::uint8_t {
+    motion_agent,    // [motion] agent
+    led_agent,       // [led] agent
+    input_agent,     // [[input]] agent
+    input_request,   // [[input]] request
+    input_response,  // one of [[input]] responses (may end in '*')
+    motion_object,   // a key of [motion] objects
+    led_object,      // a key of [led] objects
+    end_object,      // end
+  };
+  Role role;
+  std::string name;
+  model::SourceRange where;
+  std::string agent;  // input_request and input_response: the [[input]]'s agent
+};
+
 struct Profile {
   std::string name;  // "kilobot" for the built-in one, else the file's
   std::vector<InputAnswer> inputs;
@@ -59,7 +80,17 @@ struct Profile {
   std::uint32_t message_id_limit = 56;     // 7 payload bytes as a bitmask: ids below this travel
   std::uint32_t count_limit = 255;         // the firmware's uint8_t counts
   Delivery delivery = Delivery::every_reception;
-  friend bool operator==(const Profile&, const Profile&) = default;
+  /// The file the profile was read from (none for the built-in one) and the
+  /// names it wrote there, so that a name the colony lacks is reported in
+  /// the profile's file. Equality ignores both.
+  std::shared_ptr<const model::SourceFile> file;
+  std::vector<ProfileName> written;
+  friend bool operator==(const Profile& a, const Profile& b) {
+    return a.name == b.name && a.inputs == b.inputs && a.motion_agent == b.motion_agent &&
+           a.motion_objects == b.motion_objects && a.led_agent == b.led_agent && a.led_objects == b.led_objects &&
+           a.end_object == b.end_object && a.message_id_limit == b.message_id_limit &&
+           a.count_limit == b.count_limit && a.delivery == b.delivery;
+  }
 
   /// What validation must assume the input module brings (model/validate.hpp).
   std::vector<model::ExternalInput> external_inputs() const;
@@ -80,7 +111,8 @@ const Profile& builtin_profile();
 /// Reads a profile file. `extends = "kilobot"` (the default) starts from
 /// the built-in profile, whose entries the file's replace or add to;
 /// `extends = "none"` starts empty. Errors are reported at their line and
-/// column; nothing is returned then.
+/// column; nothing is returned then. The names the file writes are checked
+/// only once a loop puts the profile beside a colony (RobotLoop).
 std::optional<Profile> parse_profile(const model::SourceFile& file, model::Diagnostics& diagnostics);
 
 }  // namespace xpmc::kilobot

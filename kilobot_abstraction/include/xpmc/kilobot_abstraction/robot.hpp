@@ -72,11 +72,14 @@ struct TickRecord {
 class RobotLoop {
  public:
   /// `model` (a colony or swarm of one colony: the robot's own) must
-  /// outlive the loop. Agents the profile names but the model lacks are
-  /// simply not there (a colony without a LED agent has an LED that stays
-  /// off). Problems (a scenario naming objects the colony cannot receive, an
-  /// object that must travel but has an id past the message limit) go to
-  /// `diagnostics`, located in the scenario's file where they come from it.
+  /// outlive the loop. Agents the built-in profile names but the model
+  /// lacks are simply not there (a colony without a LED agent has an LED
+  /// that stays off); an agent a profile file names must be the colony's
+  /// (an error otherwise) and its objects should be (a warning), located in
+  /// the profile's file (Diagnostic::file). Problems (a scenario naming
+  /// objects the colony cannot receive, an object that must travel but has
+  /// an id past the message limit) go to `diagnostics`, located in the
+  /// scenario's file where they come from it.
   RobotLoop(const model::CompiledModel& model, const Profile& profile, model::Mode mode,
             const Scenario& scenario, model::Diagnostics& diagnostics);
   /// Free inputs; problems throw std::invalid_argument.
@@ -209,6 +212,7 @@ class RobotLoop {
   };
   void resolve(const Scenario& scenario, model::Diagnostics& d);
   bool resolve_colony(model::Diagnostics& d);
+  void check_profile_names(model::Diagnostics& d) const;
   bool few_enough_messages(model::Diagnostics& d) const;
   void resolve_fsm(model::Diagnostics& d);
   void resolve_scenario(const Scenario& scenario, model::Diagnostics& d);

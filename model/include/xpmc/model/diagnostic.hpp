@@ -2,6 +2,7 @@
 // followed by the source line and a caret under the offending range.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -28,6 +29,10 @@ struct Diagnostic {
   std::string message;
   SourceRange range;
   std::vector<DiagnosticNote> notes;
+  /// The file the range (and the notes) are in, when it is not the one the
+  /// diagnostics are rendered against: a profile's name found wrong while
+  /// a loop resolves it against its colony, say.
+  std::shared_ptr<const SourceFile> file;
 };
 
 /// Collects diagnostics in the order they are found.
@@ -54,7 +59,8 @@ class Diagnostics {
   std::vector<Diagnostic> items_;
 };
 
-/// Renders one diagnostic with its source line and caret, like a compiler.
+/// Renders one diagnostic with its source line and caret, like a compiler,
+/// in `file`, or in its own file when it has one.
 std::string render(const Diagnostic& diagnostic, const SourceFile& file);
 /// Renders all diagnostics, in order, each ending with a newline.
 std::string render(const Diagnostics& diagnostics, const SourceFile& file);
