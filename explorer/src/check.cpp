@@ -6,6 +6,9 @@
 #include <unordered_map>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "xpmc/model/suggest.hpp"
 
 namespace xpmc::explorer {
 
@@ -135,11 +138,13 @@ class Binder {
       case Op::ge: {
         // `led == red`: a name beside an enumerated observable is one of
         // its symbols
-        if (auto sides = symbol_sides(e)) {
+        bool unknown_symbol = false;
+        if (auto sides = symbol_sides(e, unknown_symbol)) {
           n.args.push_back(std::move(sides->first));
           n.args.push_back(std::move(sides->second));
           return n;
         }
+        if (unknown_symbol) return std::nullopt;
         auto a = integer(e.args.at(0));
         auto b = integer(e.args.at(1));
         if (!a || !b) return std::nullopt;
@@ -162,8 +167,10 @@ class Binder {
   }
 
   // When one side of a comparison resolves to an observable that knows the
-  // other side, a plain name, as one of its symbols: both sides bound.
-  std::optional<std::pair<Node, Node>> symbol_sides(const Expr& e) {
+  // other side, a plain name, as one of its symbols: both sides bound. A
+  // name that is none of its symbols nor an atom of the system is an error
+  // with the nearest symbol (`unknown` set).
+  std::optional<std::pair<Node, Node>> symbol_sides(const Expr& e, bool& unknown) {
     for (int side = 0; side < 2; ++side) {
       const Expr& term = e.args.at(static_cast<std::size_t>(side));
       const Expr& sym = e.args.at(static_cast<std::size_t>(1 - side));
@@ -173,7 +180,21 @@ class Binder {
       auto resolved = system_.resolve(term, quiet);
       if (!resolved) continue;
       const auto value = resolved->symbol(sym.text);
-      if (!value) continue;
+      if (!value) {
+        const std::vector<std::string> known = resolved->symbols();
+        model::Diagnostics as_atom;
+        if (!known.empty() && !system_.resolve(sym, as_atom)) {
+          d_.error("property-unknown-value", sym.range,
+                   fmt::format("'{}' is not a value of {}{} (its values: {})", sym.text, print(term),
+                               model::did_you_mean(sym.text, known), fmt::join(known, ", ")));
+          unknown = true;
+          return std::nullopt;
+        }
+        continue;
+      }
+      for (const auto& x : quiet.all()) {  // what resolving the observable warns about (a missing agent)
+        if (x.severity == model::Severity::warning) d_.warning(x.code, x.range, x.message);
+      }
       Node t;
       t.op = term.op;
       t.expr = &term;

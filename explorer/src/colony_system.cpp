@@ -1,8 +1,11 @@
 #include "xpmc/explorer/colony_system.hpp"
 
 #include <algorithm>
+#include <array>
 
 #include <fmt/format.h>
+
+#include "xpmc/model/suggest.hpp"
 
 namespace xpmc::explorer {
 
@@ -11,6 +14,10 @@ namespace {
 using model::CompiledModel;
 using model::EnvId;
 using model::ObjectId;
+
+// The names a colony model knows besides its counts (the checker's own and status).
+constexpr std::array<std::string_view, 7> kColonyNames{"halted",  "error",   "deadlock", "terminal",
+                                                       "running", "initial", "status"};
 
 class AgentCount final : public Term {
  public:
@@ -200,19 +207,28 @@ std::optional<ColonyAtom> resolve_colony_atom(const model::CompiledModel& m, con
     }
     return std::nullopt;
   };
+  auto nearest_colony = [&](std::string_view name) {
+    model::NearestName near(name);
+    for (const auto& c : m.colonies()) near.consider(c.name);
+    return near.did_you_mean();
+  };
   if (atom.op == Op::name) {
     const auto dot = atom.text.find('.');
     if (dot != std::string::npos && atom.text.substr(dot + 1) == "halted") {
       if (auto c = colony_named(atom.text.substr(0, dot))) return ColonyAtom{ColonyAtom::Kind::colony_halted, *c, {}};
       diagnostics.error("property-unknown-colony", atom.range,
-                        fmt::format("the model has no colony '{}'", atom.text.substr(0, dot)));
+                        fmt::format("the model has no colony '{}'{}", atom.text.substr(0, dot),
+                                    nearest_colony(atom.text.substr(0, dot))));
       return std::nullopt;
     }
+    model::NearestName near(atom.text);
+    near.consider_all(kColonyNames);
+    for (const auto& c : m.colonies()) near.consider(c.name + ".halted");
     diagnostics.error("property-unknown-name", atom.range,
-                      fmt::format("unknown name '{}': a colony model knows counts such as AGENT[object] and "
-                                  "env[object], the names halted, error, deadlock, terminal, running and "
-                                  "status, and COLONY.halted",
-                                  atom.text));
+                      fmt::format("unknown name '{}'{}", atom.text,
+                                  near.did_you_mean_or("a colony model knows counts such as AGENT[object] and "
+                                                       "env[object], the names halted, error, deadlock, terminal, "
+                                                       "running and status, and COLONY.halted")));
     return std::nullopt;
   }
   if (atom.op != Op::count) {
@@ -227,8 +243,11 @@ std::optional<ColonyAtom> resolve_colony_atom(const model::CompiledModel& m, con
     any |= match[o];
   }
   if (!any) {
+    // an object no rule or multiset of the model mentions is never there:
+    // an error, as it is most likely a misspelt one
     diagnostics.error("property-unknown-object", atom.range,
-                      fmt::format("no object of the model matches '{}'", atom.pattern));
+                      fmt::format("no object of the model matches '{}'{}", atom.pattern,
+                                  model::did_you_mean(atom.pattern, m.objects())));
     return std::nullopt;
   }
 
@@ -248,7 +267,8 @@ std::optional<ColonyAtom> resolve_colony_atom(const model::CompiledModel& m, con
     colony = colony_named(where.substr(0, dot));
     if (!colony) {
       diagnostics.error("property-unknown-colony", atom.range,
-                        fmt::format("the model has no colony '{}'", where.substr(0, dot)));
+                        fmt::format("the model has no colony '{}'{}", where.substr(0, dot),
+                                    nearest_colony(where.substr(0, dot))));
       return std::nullopt;
     }
     local = std::string_view(where).substr(dot + 1);
@@ -272,11 +292,18 @@ std::optional<ColonyAtom> resolve_colony_atom(const model::CompiledModel& m, con
     }
   }
   if (agents.empty()) {
+    model::NearestName near(local);
+    for (const auto& a : m.agents()) {
+      if (!colony || a.colony == *colony) near.consider(a.name);
+    }
+    near.consider("env");
+    if (!colony) near.consider_all(std::array<std::string_view, 3>{"global_env", "in_global_env", "out_global_env"});
     diagnostics.error("property-unknown-agent", atom.range,
-                      colony ? fmt::format("colony '{}' has no agent '{}'", m.colonies()[*colony].name, local)
-                             : fmt::format("the model has no agent '{}' (nor is it env, global_env, "
+                      colony ? fmt::format("colony '{}' has no agent '{}'{}", m.colonies()[*colony].name, local,
+                                           near.did_you_mean())
+                             : fmt::format("the model has no agent '{}'{} (nor is it env, global_env, "
                                            "in_global_env or out_global_env)",
-                                           local));
+                                           local, near.did_you_mean()));
     return std::nullopt;
   }
   if (agents.size() > 1) {

@@ -4,9 +4,15 @@
 
 #include <fmt/format.h>
 
+#include "xpmc/model/suggest.hpp"
+
 namespace xpmc::explorer {
 
 namespace {
+
+// The names a robot knows besides its counts (the checker's own, status, and the loop's).
+constexpr std::array<std::string_view, 10> kRobotNames{"halted",  "error",   "deadlock", "terminal", "running",
+                                                       "initial", "status",  "led",      "motion",   "quiet"};
 
 Injections injections_of(const kilobot::RobotLoop& loop) {
   Injections in;
@@ -32,6 +38,11 @@ class Enumerated final : public Term {
     }
     return std::nullopt;
   }
+  std::vector<std::string> symbols() const override {
+    std::vector<std::string> out;
+    for (E v : values_) out.emplace_back(kilobot::to_string(v));
+    return out;
+  }
 
  private:
   std::uint32_t word_;
@@ -50,6 +61,7 @@ class Named final : public Term {
     }
     return std::nullopt;
   }
+  std::vector<std::string> symbols() const override { return names_; }
 
  private:
   std::uint32_t word_;
@@ -146,11 +158,28 @@ std::string RobotSystem::word_text(std::uint32_t word) const {
 std::unique_ptr<Term> RobotSystem::resolve(const Expr& atom, model::Diagnostics& diagnostics) const {
   using kilobot::Colour;
   using kilobot::Motion;
+  // led and motion of a colony without the agent the profile names for
+  // them never change: say so, as a property about them holds vacuously
+  auto missing_agent = [&](std::int32_t agent, const std::string& name, std::string_view what,
+                           std::string_view stays) {
+    if (!colony_ || agent >= 0) return;
+    model::NearestName near(name);
+    for (const auto& a : loop_.model().agents()) near.consider(a.name);
+    diagnostics.warning("property-no-agent", atom.range,
+                        name.empty() ? fmt::format("the profile '{}' names no agent for the {}, so {} is always {}",
+                                                   loop_.profile().name, what, atom.text, stays)
+                                     : fmt::format("the colony has no agent '{}', which the profile '{}' says "
+                                                   "drives the {}, so {} is always {}{}",
+                                                   name, loop_.profile().name, what, atom.text, stays,
+                                                   near.did_you_mean()));
+  };
   if (atom.op == Op::name && atom.text == "led") {
+    missing_agent(loop_.led_agent(), loop_.profile().led_agent, "LED", "off");
     return std::make_unique<Enumerated<Colour, 5>>(
         loop_.led_word(), std::array{Colour::off, Colour::red, Colour::green, Colour::blue, Colour::white});
   }
   if (atom.op == Op::name && atom.text == "motion") {
+    missing_agent(loop_.motion_agent(), loop_.profile().motion_agent, "motors", "stop");
     return std::make_unique<Enumerated<Motion, 4>>(
         loop_.motion_word(), std::array{Motion::stop, Motion::straight, Motion::left, Motion::right});
   }
@@ -165,11 +194,25 @@ std::unique_ptr<Term> RobotSystem::resolve(const Expr& atom, model::Diagnostics&
       }
     }
     if (words.empty()) {
+      model::NearestName near(atom.pattern);
+      for (auto o : objects) near.consider(loop_.object_names()[o]);
       diagnostics.error("property-unknown-object", atom.range,
-                        fmt::format("no object that can be {} matches '{}'", recv ? "received" : "sent", atom.pattern));
+                        fmt::format("no object that can be {} matches '{}'{}", recv ? "received" : "sent",
+                                    atom.pattern, near.did_you_mean()));
       return nullptr;
     }
     return std::make_unique<Word>(std::move(words));
+  }
+  if (colony_ && atom.op == Op::name && atom.text.find('.') == std::string::npos) {
+    model::NearestName near(atom.text);
+    near.consider_all(kRobotNames);
+    diagnostics.error("property-unknown-name", atom.range,
+                      fmt::format("unknown name '{}'{}", atom.text,
+                                  near.did_you_mean_or("a robot knows led, motion, quiet, recv[X] and sent[X], the "
+                                                       "names halted, error, deadlock, terminal, running and status, "
+                                                       "and the colony's counts such as AGENT[object] and "
+                                                       "COLONY.halted")));
+    return nullptr;
   }
   if (colony_) return colony_->resolve(atom, diagnostics);
   const kilobot::Fsm& fsm = loop_.fsm();
@@ -183,11 +226,18 @@ std::unique_ptr<Term> RobotSystem::resolve(const Expr& atom, model::Diagnostics&
     for (const auto& ev : fsm.events) names.push_back(ev.name);
     return std::make_unique<Named>(1, 0, std::move(names));
   }
+  model::NearestName near(atom.text);
+  if (atom.op == Op::count) {
+    near.consider_all(std::array<std::string_view, 2>{"recv", "sent"});
+  } else {
+    near.consider_all(kRobotNames);
+    near.consider_all(std::array<std::string_view, 2>{"state", "event"});
+  }
   diagnostics.error("property-unknown-name", atom.range,
-                    fmt::format("unknown {} '{}': an FSM robot knows state and event (compared with their names), "
-                                "led, motion, quiet, recv[X] and sent[X]",
-                                atom.op == Op::count ? "count" : "name",
-                                atom.op == Op::count ? fmt::format("{}[{}]", atom.text, atom.pattern) : atom.text));
+                    fmt::format("unknown {} '{}'{}", atom.op == Op::count ? "count" : "name",
+                                atom.op == Op::count ? fmt::format("{}[{}]", atom.text, atom.pattern) : atom.text,
+                                near.did_you_mean_or("an FSM robot knows state and event (compared with their "
+                                                     "names), led, motion, quiet, recv[X] and sent[X]")));
   return nullptr;
 }
 

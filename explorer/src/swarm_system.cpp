@@ -1,8 +1,11 @@
 #include "xpmc/explorer/swarm_system.hpp"
 
+#include <array>
 #include <charconv>
 
 #include <fmt/format.h>
+
+#include "xpmc/model/suggest.hpp"
 
 namespace xpmc::explorer {
 
@@ -17,6 +20,7 @@ class Shifted final : public Term {
     return inner_->value(state.subspan(offset_, words_));
   }
   std::optional<std::int64_t> symbol(std::string_view name) const override { return inner_->symbol(name); }
+  std::vector<std::string> symbols() const override { return inner_->symbols(); }
 
  private:
   std::unique_ptr<Term> inner_;
@@ -30,6 +34,7 @@ class Constant final : public Term {
   std::optional<std::int64_t> symbol(std::string_view name) const override {
     return symbols_ ? symbols_->symbol(name) : std::nullopt;
   }
+  std::vector<std::string> symbols() const override { return symbols_ ? symbols_->symbols() : std::vector<std::string>{}; }
 
  private:
   std::int64_t v_;
@@ -165,7 +170,9 @@ std::unique_ptr<Term> SwarmSystem::resolve(const Expr& atom, model::Diagnostics&
       return std::make_unique<Constant>(n, nullptr);
     }
     diagnostics.error("property-unknown-name", atom.range,
-                      fmt::format("robot {} is a leader: it has only led, motion, quiet and sent[X]", robot));
+                      fmt::format("robot {} is a leader: it has only led, motion, quiet and sent[X]{}", robot,
+                                  model::did_you_mean(rest, std::array<std::string_view, 4>{"led", "motion", "quiet",
+                                                                                            "sent"})));
     return nullptr;
   }
   const auto k = static_cast<std::size_t>(f);

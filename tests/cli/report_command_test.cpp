@@ -18,6 +18,7 @@
 #include "diff_command.hpp"
 #include "exit_codes.hpp"
 #include "report_command.hpp"
+#include "report_spec.hpp"
 #include "verify_testing.hpp"
 
 namespace {
@@ -235,7 +236,7 @@ TEST(Report, BadInputIsALocatedErrorAndNoPartialPage) {
   };
   const Case cases[] = {
       {fmt::format("model = \"{}\"\nproperties = [\"ok.props\"]\ncolour = 3\n", model), "a.html",
-       "spec.toml:3:10: error: unknown key 'colour'"},
+       "spec.toml:3:1: error: unknown key 'colour'"},
       {fmt::format("model = \"{}\"\nproperties = [\"ok.props\"]\n[verify]\nengine = \"quantum\"\n", model), "a.html",
        "spec.toml:4:10: error: 'engine' must be one of explicit, smt, both"},
       {fmt::format("model = \"{}\"\nproperties = []\n", model), "a.html", "must be a string or a non-empty array"},
@@ -270,6 +271,40 @@ TEST(Report, BadInputIsALocatedErrorAndNoPartialPage) {
   const auto r = report(o);
   EXPECT_EQ(r.code, xpmc::cli::kExitBadInput);
   EXPECT_TRUE(contains(r.err, "absent.toml")) << r.err;
+}
+
+TEST(Hardening, Item3_EveryNameInAReportSpecResolvesOrSuggestsOne) {
+  const auto dir = temp_dir("report_names");
+  write(dir, "segregation.props", "%robot\nno_error;\n");
+  const std::string model = std::string(XPMC_SOURCE_DIR) + "/examples/segregation.lulu";
+  const std::string head = fmt::format("model = \"{}\"\nproperties = [\"segregation.props\"]\n", model);
+  struct Case {
+    std::string spec, says;
+  };
+  const Case cases[] = {
+      {head + "titel = \"x\"\n", "spec.toml:3:1: error: unknown key 'titel': did you mean 'title'?"},
+      {head + "[verify]\nengine = \"explict\"\n",
+       "spec.toml:4:10: error: 'engine' must be one of explicit, smt, both: did you mean 'explicit'?"},
+      {head + "[verify]\nprofil = \"p.toml\"\n", "spec.toml:4:1: error: unknown key 'profil': did you mean 'profile'?"},
+      {fmt::format("model = \"{}\"\nproperties = [\"ok.props\", \"segregaton.props\"]\n", model),
+       "spec.toml:2:27: error: no file 'segregaton.props'"},
+      {fmt::format("model = \"{}\"\nproperties = [\"segregaton.props\"]\n", model), "did you mean 'segregation.props'?"},
+      {head + "[verify]\nprofile = \"nosuch.toml\"\n", "spec.toml:4:11: error: no file 'nosuch.toml'"},
+      {head + "[compare]\ncontroller = \"fsm:segregaton\"\n",
+       "spec.toml:4:14: error: there is no built-in FSM 'segregaton': did you mean 'segregation'?"},
+      {head + "[compare]\ncontroller = \"fsm:segregation\"\nobserve = \"led,moton\"\n",
+       "spec.toml:5:11: error: 'observe' is a comma list of led, motion and sent; 'moton' is none of them: did you "
+       "mean 'motion'?"},
+      {head + "[compare]\ncontroller = \"fsm:segregation\"\nassume = [\"slow\", \"scenarios/nosuch.toml\"]\n",
+       "spec.toml:5:19: error: no file 'scenarios/nosuch.toml'"},
+  };
+  for (const auto& c : cases) {
+    const xpmc::model::SourceFile file((dir / "spec.toml").string(), c.spec);
+    xpmc::model::Diagnostics d;
+    EXPECT_FALSE(xpmc::cli::parse_report_spec(file, d)) << c.spec;
+    const std::string shown = xpmc::model::render(d, file);
+    EXPECT_TRUE(contains(shown, c.says)) << c.spec << "\n--- got:\n" << shown;
+  }
 }
 
 }  // namespace

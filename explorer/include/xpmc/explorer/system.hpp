@@ -45,6 +45,8 @@ class Term {
   /// For an enumerated observable: the value a symbol stands for, so that
   /// `led == red` compares with red's value; nothing otherwise.
   virtual std::optional<std::int64_t> symbol(std::string_view) const { return std::nullopt; }
+  /// Every symbol symbol() knows (for "did you mean" when a name is none of them).
+  virtual std::vector<std::string> symbols() const { return {}; }
 };
 
 class TransitionSystem {
