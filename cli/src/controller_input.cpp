@@ -5,12 +5,15 @@
 
 #include <fmt/format.h>
 
+#include "xpmc/model/suggest.hpp"
+
 namespace xpmc::cli {
 
 bool names_fsm(const std::string& spec) { return spec.starts_with("fsm:") || spec.ends_with(".toml"); }
 
 std::unique_ptr<ControllerInput> read_controller(const std::string& spec, bool strict,
-                                                 const ExpansionOptions& expansion, std::ostream& err) {
+                                                 const ExpansionOptions& expansion, std::ostream& err,
+                                                 const model::StopCheck& stop) {
   auto in = std::make_unique<ControllerInput>();
   in->spec = spec;
   if (spec.starts_with("fsm:")) {
@@ -19,7 +22,8 @@ std::unique_ptr<ControllerInput> read_controller(const std::string& spec, bool s
     if (!in->fsm) {
       std::string known;
       for (auto n : kilobot::builtin_fsm_names()) known += fmt::format("{}fsm:{}", known.empty() ? "" : ", ", n);
-      err << fmt::format("xpmc: error: there is no built-in FSM '{}' (the built-in ones: {})\n", name, known);
+      err << fmt::format("xpmc: error: there is no built-in FSM '{}'{} (the built-in ones: {})\n", name,
+                         model::did_you_mean(name, kilobot::builtin_fsm_names()), known);
       return nullptr;
     }
     in->builtin = true;
@@ -34,7 +38,7 @@ std::unique_ptr<ControllerInput> read_controller(const std::string& spec, bool s
     }
     in->fsm_file = std::make_unique<model::SourceFile>(std::move(*file));
     model::Diagnostics d;
-    in->fsm = kilobot::parse_fsm(*in->fsm_file, d);
+    in->fsm = kilobot::parse_fsm(*in->fsm_file, d, stop);
     err << model::render(d, *in->fsm_file);
     if (!in->fsm || d.has_errors()) {
       err << fmt::format("{}: {} error{}\n", spec, d.error_count(), d.error_count() == 1 ? "" : "s");
@@ -42,7 +46,7 @@ std::unique_ptr<ControllerInput> read_controller(const std::string& spec, bool s
     }
     return in;
   }
-  in->colony = read_runnable(spec, strict, expansion, err);
+  in->colony = read_runnable(spec, strict, expansion, err, stop);
   if (!in->colony) return nullptr;
   return in;
 }

@@ -38,9 +38,11 @@ struct ControllerInput {
 bool names_fsm(const std::string& spec);
 
 /// Reads the controller; prints located diagnostics on `err` and returns
-/// nothing on an error (an unknown built-in lists the known ones).
+/// nothing on an error (an unknown built-in lists the known ones). Polls
+/// `stop` while it reads and throws model::Stopped when it says to stop.
 std::unique_ptr<ControllerInput> read_controller(const std::string& spec, bool strict,
-                                                 const ExpansionOptions& expansion, std::ostream& err);
+                                                 const ExpansionOptions& expansion, std::ostream& err,
+                                                 const model::StopCheck& stop = {});
 
 /// The profile and scenario files of one robot (read_robot_setup); a swarm
 /// scenario is refused with `xpmc: error: SCENARIO: <refusal>`, the

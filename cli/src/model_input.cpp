@@ -4,7 +4,6 @@
 
 #include <fmt/format.h>
 
-#include "xpmc/model/summary.hpp"
 #include "xpmc/model/validate.hpp"
 
 namespace xpmc::cli {
@@ -19,7 +18,7 @@ void add_expansion_options(CLI::App* cmd, ExpansionOptions& options) {
       ->check(CLI::IsMember({"every-id", "every-other-id"}));
 }
 
-bool expand_model(const model::Model& parsed, const model::SourceFile& source, const ExpansionOptions& options,
+bool expand_model(model::Model parsed, const model::SourceFile& source, const ExpansionOptions& options,
                   model::Model& expanded, model::ExpandOptions& used, std::ostream& err) {
   const auto flavour = model::parse_wildcard_flavour(options.wildcards);
   if (!flavour) {
@@ -27,14 +26,14 @@ bool expand_model(const model::Model& parsed, const model::SourceFile& source, c
     return false;
   }
   used = model::ExpandOptions{options.robots, options.id, *flavour};
-  const bool wild = model::summarize(parsed).wildcards != 0;
+  const bool wild = model::has_wildcards(parsed);
   if (wild && !options.robots_given) {
     err << fmt::format("xpmc: error: {} uses wildcards: give the robot ids with --robots N (and --id K)\n",
                        source.name());
     return false;
   }
   model::Diagnostics diagnostics;
-  auto result = model::expand(parsed, used, diagnostics);
+  auto result = model::expand(std::move(parsed), used, diagnostics);
   if (!result) {
     err << model::render(diagnostics, source);
     return false;
@@ -44,7 +43,8 @@ bool expand_model(const model::Model& parsed, const model::SourceFile& source, c
 }
 
 std::unique_ptr<RunnableModel> read_runnable(const std::string& file, bool strict, const ExpansionOptions& options,
-                                             std::ostream& err) {
+                                             std::ostream& err, const model::StopCheck& stop) {
+  const model::StopPoll between(stop);
   std::string read_error;
   auto source = model::read_source_file(file, read_error);
   if (!source) {
@@ -55,6 +55,7 @@ std::unique_ptr<RunnableModel> read_runnable(const std::string& file, bool stric
   runnable->source = std::make_unique<model::SourceFile>(std::move(*source));
   model::LoadOptions load_options;
   load_options.strict = strict;
+  load_options.stop = stop;
   model::LoadResult loaded = model::load(*runnable->source, load_options);
   err << model::render(loaded.diagnostics, *runnable->source);
   if (!loaded.ok()) {
@@ -63,18 +64,28 @@ std::unique_ptr<RunnableModel> read_runnable(const std::string& file, bool stric
     return nullptr;
   }
   runnable->parsed = std::move(*loaded.model);
-  runnable->uses_wildcards = model::summarize(runnable->parsed).wildcards != 0;
-  if (!expand_model(runnable->parsed, *runnable->source, options, runnable->expanded, runnable->expansion, err)) {
+  runnable->uses_wildcards = model::has_wildcards(runnable->parsed);
+  between.now();
+  // without wildcards the model as read is the one that runs: moved, not copied
+  if (!expand_model(runnable->uses_wildcards ? runnable->parsed : std::move(runnable->parsed), *runnable->source,
+                    options, runnable->expanded, runnable->expansion, err)) {
     return nullptr;
   }
-  // The expansion may break what validation checked on the source (a
-  // wildcard in an agent's objects changes its size): check again.
-  model::Diagnostics after;
-  model::validate(runnable->expanded, after, load_options.validate);
-  if (after.has_errors()) {
-    err << "xpmc: error: the model is not valid once its wildcards are expanded:\n" << model::render(after, *runnable->source);
-    return nullptr;
+  between.now();
+  if (runnable->uses_wildcards) {
+    // The expansion may break what validation checked on the source (a
+    // wildcard in an agent's objects changes its size): check again.
+    model::Diagnostics after;
+    model::ValidateOptions again = load_options.validate;
+    again.stop = stop;
+    model::validate(runnable->expanded, after, again);
+    if (after.has_errors()) {
+      err << "xpmc: error: the model is not valid once its wildcards are expanded:\n"
+          << model::render(after, *runnable->source);
+      return nullptr;
+    }
   }
+  between.now();
   model::Diagnostics compile_diagnostics;
   auto compiled = model::CompiledModel::compile(runnable->expanded, compile_diagnostics);
   if (!compiled) {

@@ -30,7 +30,7 @@ void add_expansion_options(CLI::App* cmd, ExpansionOptions& options);
 /// it is not copyable.
 struct RunnableModel {
   std::unique_ptr<model::SourceFile> source;
-  model::Model parsed;
+  model::Model parsed;  // as read; empty when it has no wildcards (then `expanded` is it, moved, not copied)
   model::Model expanded;
   model::ExpandOptions expansion;
   bool uses_wildcards = false;
@@ -38,13 +38,16 @@ struct RunnableModel {
 };
 
 /// Reads, validates, expands and compiles `file`; prints the diagnostics on
-/// `err` and returns nothing when any error stops it.
+/// `err` and returns nothing when any error stops it. Polls `stop` while it
+/// reads (and between the steps) and throws model::Stopped when it says to
+/// stop: a time limit covers loading.
 std::unique_ptr<RunnableModel> read_runnable(const std::string& file, bool strict, const ExpansionOptions& options,
-                                             std::ostream& err);
+                                             std::ostream& err, const model::StopCheck& stop = {});
 
 /// Expands `parsed` as the options say; reports on `err` and returns false
 /// on bad options (a wildcard model without --robots, an unknown flavour).
-bool expand_model(const model::Model& parsed, const model::SourceFile& source, const ExpansionOptions& options,
+/// A model without wildcards is moved into `expanded`.
+bool expand_model(model::Model parsed, const model::SourceFile& source, const ExpansionOptions& options,
                   model::Model& expanded, model::ExpandOptions& used, std::ostream& err);
 
 }  // namespace xpmc::cli

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cctype>
 #include <csignal>
 #include <filesystem>
@@ -339,6 +340,14 @@ bool read_directives(std::string& text, const std::string& file, const Context& 
       c.robot = true;
       const std::filesystem::path path(d.argument);
       c.scenario = path.is_absolute() ? path.string() : (dir / path).string();
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(c.scenario, ec)) {
+        // the scenario is read later, once per run: a wrong path is this line's error
+        err << fmt::format("{}:{}:{}: error: %scenario names no file '{}'{} [property-directive]\n", file, d.line,
+                           d.column, d.argument,
+                           c.scenario == d.argument ? std::string() : fmt::format(" (at {})", c.scenario));
+        ok = false;
+      }
     } else {
       err << fmt::format("{}:{}:{}: error: unknown directive '%{}{}{}': a property file knows %robot, %scenario "
                          "PATH and %colony [property-directive]\n",
@@ -367,7 +376,21 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     }
     max_memory = *size;
   }
-  auto controller = read_controller(options.file, options.strict, options.expansion, err);
+  // --time-limit covers loading too: the readers poll this check, and the
+  // search gets what is left of the limit.
+  const auto started = std::chrono::steady_clock::now();
+  const model::StopCheck stop = model::stop_after(options.time_limit);
+  auto stopped_loading = [&] {
+    err << fmt::format("xpmc: time limit reached while loading {} (--time-limit {} s): inconclusive\n", options.file,
+                       options.time_limit);
+    return kExitInconclusive;
+  };
+  std::unique_ptr<ControllerInput> controller;
+  try {
+    controller = read_controller(options.file, options.strict, options.expansion, err, stop);
+  } catch (const model::Stopped&) {
+    return stopped_loading();
+  }
   if (!controller) return kExitBadInput;
   const bool fsm = controller->is_fsm();
   RunnableModel* runnable = controller->colony.get();
@@ -504,6 +527,7 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
     }
   }
   if (bad) return kExitBadInput;
+  if (stop && stop()) return stopped_loading();
   const bool use_smt = options.engine != "explicit";
   if (use_smt) {
     for (auto& run : runs) {
@@ -796,7 +820,11 @@ int run_verify(const VerifyOptions& options, std::ostream& out, std::ostream& er
   eo.max_states = options.max_states;
   eo.max_depth = options.max_depth;
   eo.max_memory = max_memory;
-  eo.time_limit = options.time_limit;
+  if (options.time_limit > 0) {
+    // what is left of the limit after loading and the runs before this one
+    const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    eo.time_limit = std::max(options.time_limit - spent, 1e-6);
+  }
   eo.count_bound = options.count_bound;
   eo.keep_edges = std::any_of(sources.begin(), sources.end(), [](const auto& s) { return s.checker->needs_edges(); });
   const bool show_progress = !options.no_progress && (options.progress_given || isatty(STDERR_FILENO));

@@ -1,6 +1,6 @@
 pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)  # reading SVG back (tests/reports/svg_testing.hpp)
 xpmc_test(cli_test SOURCES check_command_test.cpp diff_command_test.cpp render_command_test.cpp report_command_test.cpp
-                          simulate_command_test.cpp
+                          readers_test.cpp simulate_command_test.cpp
                           verify_command_test.cpp verify_robot_test.cpp verify_smt_test.cpp
           LIBS xpmc_cli_commands nlohmann_json::nlohmann_json PkgConfig::LIBXML2)
 
@@ -42,5 +42,5 @@ add_test(NAME cli.diff_fsm_file_builtin_exits_0 COMMAND ${CMAKE_COMMAND} -DCMD=$
 add_test(NAME cli.diff_unknown_fsm_exits_2 COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:xpmc>
          -DARGS=diff|fsm:segregation|fsm:nosuch -DEXPECT=2 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 # compiled on its own in unity builds (XPMC_UNITY): helpers whose names other test files use too
-set_source_files_properties(report_command_test.cpp simulate_command_test.cpp verify_command_test.cpp verify_robot_test.cpp
+set_source_files_properties(readers_test.cpp report_command_test.cpp simulate_command_test.cpp verify_command_test.cpp verify_robot_test.cpp
                             verify_smt_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
