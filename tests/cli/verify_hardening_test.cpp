@@ -175,7 +175,10 @@ TEST(Hardening, Item6_SmtVerdictsAreReproducibleAndATimeLimitSaysSo) {
   o.time_limit = 1e-9;
   const auto cut = verify(o);
   EXPECT_EQ(cut.code, xpmc::cli::kExitInconclusive) << cut.out << cut.err;
-  EXPECT_TRUE(contains(cut.out, "the time limit of 1e-09 s (--time-limit) ran out")) << cut.out;
+  // --time-limit counts loading too (item 14): so tiny a limit may stop the run there, and says so
+  EXPECT_TRUE(contains(cut.out, "the time limit of 1e-09 s (--time-limit) ran out") ||
+              contains(cut.err, "time limit reached while loading"))
+      << cut.out << cut.err;
   // a deterministic budget cuts at the same place every time
   o.time_limit = 0;
   o.rlimit = 600;
