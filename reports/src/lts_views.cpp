@@ -141,7 +141,8 @@ std::vector<std::vector<fe::StateId>> trace_members(const fe::Lts& lts, const fe
   };
   visit(lts.initial(), dfa.initial());
   while (!queue.empty()) {
-    const auto [s, d] = queue.front();
+    // (not a structured binding: clang 14 cannot capture one in a lambda)
+    const fe::StateId s = queue.front().first, d = queue.front().second;
     queue.pop_front();
     lts.for_each_out(s, [&](fe::ActionId a, fe::StateId t) {
       if (a == fe::kTau) {
