@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "xpmc/model/heap.hpp"
 #include "xpmc/model/suggest.hpp"
 
 namespace xpmc::explorer {
@@ -328,6 +329,38 @@ std::unique_ptr<PropertyChecker> PropertyChecker::bind(const std::vector<Propert
 
 bool PropertyChecker::needs_edges() const noexcept {
   return std::any_of(impl_->properties.begin(), impl_->properties.end(), needs_graph);
+}
+
+namespace {
+std::size_t node_count(const Node& n) {
+  std::size_t c = 1;
+  for (const Node& a : n.args) c += node_count(a);
+  return c;
+}
+}  // namespace
+
+std::size_t PropertyChecker::working_set(std::uint64_t states, std::uint64_t transitions) const noexcept {
+  // What check() allocates besides the graph, from its structures: two
+  // bit sets per formula node (the evaluator keeps every one for the whole
+  // check), the predecessor relation (a CSR of the edges), and the largest
+  // of the per-state arrays one property needs at a time (a fixpoint's
+  // successor counts and queue: 12 bytes a state; a latency's runs,
+  // distances, counts and queues: 40).
+  std::size_t nodes = 2;  // the named checks' formulas
+  bool graph = false, latency = false;
+  for (const BoundProperty& bp : impl_->properties) {
+    if (bp.formula) nodes += node_count(*bp.formula);
+    if (bp.target) nodes += node_count(*bp.target);
+    graph = graph || needs_graph(bp);
+    latency = latency || bp.property->kind == PropertyKind::latency;
+  }
+  const double n = static_cast<double>(states), e = static_cast<double>(transitions);
+  double bytes = static_cast<double>(nodes) * n / 4;
+  if (graph) bytes += 4 * e + 8 * n + (latency ? 40 : 12) * n;
+  bytes *= 1.125;  // the containers' slack
+  return bytes >= static_cast<double>(std::numeric_limits<std::size_t>::max())
+             ? std::numeric_limits<std::size_t>::max()
+             : static_cast<std::size_t>(bytes);
 }
 
 namespace {
@@ -816,6 +849,10 @@ class Evaluator {
   const TransitionSystem& system_;
   std::uint32_t n_;
   std::unordered_map<const Node*, Sets> cache_;
+
+ public:
+  /// Drops the sets computed so far (after the memory limit stopped one).
+  void forget() noexcept { cache_.clear(); }
 };
 
 std::string incompleteness(const ExploreResult& r) {
@@ -897,7 +934,9 @@ std::vector<PropertyResult> PropertyChecker::check(const ExploreResult& result) 
   const Node not_halted = never(Builtin::halted), not_error = never(Builtin::error);
   std::vector<PropertyResult> out;
 
-  for (const BoundProperty& bp : impl_->properties) {
+  // One property; its working sets (the evaluator's, the latency search's)
+  // are what the --max-memory limit may refuse.
+  auto check_one = [&](const BoundProperty& bp) {
     const Property& p = *bp.property;
     PropertyResult r;
     r.property = &p;
@@ -933,8 +972,7 @@ std::vector<PropertyResult> PropertyChecker::check(const ExploreResult& result) 
     if (needs_graph(bp) && !g.has_edges()) {
       r.verdict = Verdict::inconclusive;
       r.message = "the transition relation was not kept (no memory for it), and this property needs it";
-      out.push_back(std::move(r));
-      continue;
+      return r;
     }
     switch (p.kind) {
       case PropertyKind::deadlock_free:
@@ -1140,7 +1178,21 @@ std::vector<PropertyResult> PropertyChecker::check(const ExploreResult& result) 
         }
         break;
     }
-    out.push_back(std::move(r));
+    return r;
+  };
+  for (const BoundProperty& bp : impl_->properties) {
+    try {
+      out.push_back(check_one(bp));
+    } catch (const std::bad_alloc&) {
+      ev.forget();
+      PropertyResult r;
+      r.property = bp.property;
+      r.verdict = Verdict::inconclusive;
+      r.message = fmt::format("{} before its check on the {} ended",
+                              model::heap::reached() ? "the --max-memory limit was reached" : "memory ran out",
+                              plural(states, "state"));
+      out.push_back(std::move(r));
+    }
   }
   return out;
 }

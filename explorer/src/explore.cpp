@@ -4,6 +4,8 @@
 #include <new>
 #include <stdexcept>
 
+#include "xpmc/model/heap.hpp"
+
 namespace xpmc::explorer {
 
 std::string_view to_string(Limit limit) noexcept {
@@ -39,15 +41,19 @@ std::uint32_t ExploredGraph::depth(std::uint32_t s) const noexcept {
 
 std::span<const std::uint32_t> ExploredGraph::predecessors(std::uint32_t s) const {
   if (reverse_offsets_.empty()) {
+    // Built aside and kept only whole: a bad_alloc on the way (the
+    // --max-memory limit) leaves no half-built relation behind.
     const std::uint32_t n = size();
-    reverse_offsets_.assign(std::size_t{n} + 1, 0);
-    for (std::uint32_t t : targets_) ++reverse_offsets_[t + 1];
-    for (std::uint32_t i = 0; i < n; ++i) reverse_offsets_[i + 1] += reverse_offsets_[i];
-    reverse_sources_.resize(targets_.size());
-    std::vector<std::uint64_t> next(reverse_offsets_.begin(), reverse_offsets_.end() - 1);
+    std::vector<std::uint64_t> offsets(std::size_t{n} + 1, 0);
+    for (std::uint32_t t : targets_) ++offsets[t + 1];
+    for (std::uint32_t i = 0; i < n; ++i) offsets[i + 1] += offsets[i];
+    std::vector<std::uint32_t> sources(targets_.size());
+    std::vector<std::uint64_t> next(offsets.begin(), offsets.end() - 1);
     for (std::uint32_t from = 0; from < n; ++from) {
-      for (std::uint32_t to : successors(from)) reverse_sources_[next[to]++] = from;
+      for (std::uint32_t to : successors(from)) sources[next[to]++] = from;
     }
+    reverse_sources_ = std::move(sources);
+    reverse_offsets_ = std::move(offsets);
   }
   return {reverse_sources_.data() + reverse_offsets_[s], reverse_sources_.data() + reverse_offsets_[s + 1]};
 }
@@ -77,6 +83,18 @@ class Explorer {
     const auto domains = system.domains();
     if (domains.size() != system.word_count()) throw std::logic_error("domains() disagrees with word_count()");
     return StateCodec(domains, options.count_bound);
+  }
+  // What the limit is checked against: the process's heap when it is
+  // counted (heap.hpp), else the search's own structures.
+  std::size_t in_use() const { return model::heap::counting() ? model::heap::live() : memory(); }
+  // What the limit must leave free for the work after the search.
+  std::size_t after() const {
+    if (!options_.after_search) return 0;
+    return options_.after_search(graph_->size(), graph_->targets_.size() + dfs_edges_.size());
+  }
+  bool past_limit(std::size_t growth) const {
+    const std::size_t used = in_use(), more = after();
+    return used > options_.max_memory || growth + more > options_.max_memory - used;
   }
   std::size_t memory() const {
     const ExploredGraph& g = *graph_;
@@ -134,8 +152,7 @@ bool Explorer::add(std::span<const std::uint32_t> words, std::uint32_t parent, s
   }
   // A table growth that would pass --max-memory ends the search before it
   // allocates (the limit is otherwise checked every 1 024 expansions).
-  if (options_.max_memory != 0 && g.store_.growth_bytes() != 0 &&
-      memory() + g.store_.growth_bytes() > options_.max_memory) {
+  if (options_.max_memory != 0 && g.store_.growth_bytes() != 0 && past_limit(g.store_.growth_bytes())) {
     index = g.store_.find(packed_.data());
     if (index != StateStore::kNone) return true;
     limit_ = Limit::memory;
@@ -176,9 +193,8 @@ bool Explorer::check_limits(std::uint32_t depth) {
     limit_ = Limit::interrupted;
     return false;
   }
-  const std::size_t mem = memory();
-  peak_ = std::max(peak_, mem);
-  if (options_.max_memory != 0 && mem > options_.max_memory) {
+  peak_ = std::max(peak_, memory());
+  if (options_.max_memory != 0 && (past_limit(0) || model::heap::reached())) {
     limit_ = Limit::memory;
     return false;
   }
@@ -195,7 +211,7 @@ bool Explorer::check_limits(std::uint32_t depth) {
 }
 
 void Explorer::report_progress(std::uint32_t depth) {
-  options_.progress(Progress{graph_->size(), transitions_, depth, elapsed(), memory()});
+  options_.progress(Progress{graph_->size(), transitions_, depth, elapsed(), in_use()});
 }
 
 ExploreResult Explorer::run() {

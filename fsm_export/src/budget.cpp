@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "xpmc/fsm_export/equivalence.hpp"
+#include "xpmc/model/heap.hpp"
 
 namespace xpmc::fsm_export {
 
@@ -17,9 +18,13 @@ double Budget::seconds() const {
 }
 
 void Budget::check(std::string_view phase, std::size_t states, std::size_t phase_bytes) {
-  const std::size_t bytes = phase_bytes + retained_;
+  // The process's heap when it is counted (heap.hpp), less a sixteenth
+  // of the limit kept for the report; else the comparison's own count.
+  const bool counted = model::heap::counting();
+  const std::size_t bytes = counted ? model::heap::live() : phase_bytes + retained_;
+  const std::size_t limit = counted ? limits_.max_memory - limits_.max_memory / 16 : limits_.max_memory;
   peak_ = std::max(peak_, bytes);
-  if (limits_.max_memory != 0 && bytes > limits_.max_memory) {
+  if (limits_.max_memory != 0 && (bytes > limit || (counted && model::heap::reached()))) {
     throw LimitExceeded(fmt::format("the memory limit ({} bytes) was reached while {}, with {} bytes in use",
                                     limits_.max_memory, phase, bytes));
   }

@@ -69,6 +69,11 @@ class PropertyChecker {
   /// latency); state properties need only the states and the search tree.
   bool needs_edges() const noexcept;
 
+  /// About the bytes check() needs besides the graph, on a graph of that
+  /// many states and transitions (an upper estimate): what a memory-limited
+  /// search leaves free for the check (ExploreOptions::after_search).
+  std::size_t working_set(std::uint64_t states, std::uint64_t transitions) const noexcept;
+
   std::vector<PropertyResult> check(const ExploreResult& result) const;
 
  private:

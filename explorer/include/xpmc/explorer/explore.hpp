@@ -28,18 +28,24 @@ struct Progress {
   std::uint64_t transitions = 0;
   std::uint32_t depth = 0;
   double seconds = 0;
-  std::size_t memory_bytes = 0;
+  std::size_t memory_bytes = 0;  // what max_memory is checked against (ExploreOptions)
 };
 
 struct ExploreOptions {
   SearchOrder order = SearchOrder::bfs;
   std::uint64_t max_states = 0;    // 0: no limit (the store's own limit applies)
   std::uint32_t max_depth = 0;     // 0: no limit; else states at this depth are not expanded
-  std::size_t max_memory = 0;      // bytes of the search's own structures; 0: no limit
+  std::size_t max_memory = 0;      // bytes: of the process's heap when it is counted (model/heap.hpp),
+                                   // else of the search's own structures; 0: no limit
   double time_limit = 0;           // seconds; 0: no limit
   std::uint32_t count_bound = 255; // the largest value an unbounded count may take
   bool keep_edges = true;          // the transition relation (CTL and latency need it)
   const std::atomic<bool>* interrupt = nullptr;  // set from elsewhere to stop the search
+  // With max_memory: the bytes the work after the search will need on a
+  // graph of that many states and transitions (PropertyChecker::
+  // working_set); the search stops before its memory plus that passes
+  // max_memory, leaving the room free.
+  std::function<std::size_t(std::uint64_t states, std::uint64_t transitions)> after_search;
   std::function<void(const Progress&)> progress;  // called about every progress_interval seconds
   double progress_interval = 0.5;
 };

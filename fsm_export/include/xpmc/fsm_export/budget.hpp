@@ -27,7 +27,8 @@ struct DiffProgress {
 
 struct BudgetLimits {
   double time_limit = 0;        // seconds from the budget's start; 0: none
-  std::size_t max_memory = 0;   // bytes of the comparison's own structures; 0: none
+  std::size_t max_memory = 0;   // bytes of the process's heap when it is counted (model/heap.hpp), else of
+                                // the comparison's own structures; 0: none
   const std::atomic<bool>* interrupt = nullptr;  // set from elsewhere to stop
   std::function<void(const DiffProgress&)> progress;  // about every progress_interval seconds
   double progress_interval = 0.5;
