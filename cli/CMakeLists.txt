@@ -12,5 +12,5 @@ endif()
 target_include_directories(xpmc_cli_commands PRIVATE ${TOMLPLUSPLUS_INCLUDE_DIRS})
 
 add_executable(xpmc src/main.cpp)
-target_link_libraries(xpmc PRIVATE xpmc_cli_commands xpmc_flags)
+target_link_libraries(xpmc PRIVATE xpmc_cli_commands xpmc::heap_counter xpmc_flags)
 install(TARGETS xpmc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -17,6 +17,8 @@
 #include "robot_trace.hpp"
 #include "run_limits.hpp"
 #include "xpmc/fsm_export/controller_diff.hpp"
+#include "xpmc/model/heap.hpp"
+#include "xpmc/model/stop.hpp"
 
 namespace xpmc::cli {
 
@@ -279,8 +281,10 @@ std::optional<DiffRun> compute_diff(const DiffOptions& options, std::ostream& er
   }
   DiffRun run;
   run.latencies = diff.latencies;
-  run.a = read_controller(options.a, options.strict, options.expansion, err);
-  run.b = read_controller(options.b, options.strict, options.expansion, err);
+  // --time-limit covers loading too (model::Stopped, caught by run_diff).
+  const model::StopCheck stop = model::stop_after(options.time_limit);
+  run.a = read_controller(options.a, options.strict, options.expansion, err, stop);
+  run.b = read_controller(options.b, options.strict, options.expansion, err, stop);
   if (!run.a || !run.b) return std::nullopt;
   const auto& a = run.a;
   const auto& b = run.b;
@@ -355,7 +359,18 @@ int diff_exit_code(const DiffRun& run) {
 
 int run_diff(const DiffOptions& options, std::ostream& out, std::ostream& err) {
   const model::InputLog inputs;
-  auto computed = compute_diff(options, err);
+  // --max-memory bounds the whole run (model/heap.hpp); a size that is not
+  // one is compute_diff's error.
+  const model::heap::LimitScope heap_limit(parse_memory_size(options.max_memory).value_or(0));
+  std::optional<DiffRun> computed;
+  try {
+    computed = compute_diff(options, err);
+  } catch (const model::Stopped&) {
+    err << fmt::format("xpmc: stopped: time limit reached while loading {} and {} (--time-limit {} s): "
+                       "inconclusive\n",
+                       options.a, options.b, options.time_limit);
+    return kExitInconclusive;
+  }
   if (!computed) return kExitBadInput;
   const DiffRun& run = *computed;
   const auto& parts = run.parts;

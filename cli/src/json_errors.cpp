@@ -6,7 +6,10 @@
 #include <streambuf>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "exit_codes.hpp"
+#include "xpmc/model/heap.hpp"
 #include "output_file.hpp"
 
 namespace xpmc::cli {
@@ -40,9 +43,22 @@ class TeeBuffer : public std::streambuf {
 
 }  // namespace
 
+int run_within_memory(const std::function<int(std::ostream& out, std::ostream& err)>& run, std::ostream& out,
+                      std::ostream& err) {
+  try {
+    return run(out, err);
+  } catch (const model::heap::LimitReached&) {
+    // What no phase of the command caught: the run stops here.
+    err << "xpmc: stopped: the --max-memory limit was reached: inconclusive\n";
+  } catch (const std::bad_alloc&) {
+    err << "xpmc: stopped: out of memory: inconclusive\n";
+  }
+  return kExitInconclusive;
+}
+
 nlohmann::json diagnostics_of(std::string_view text) {
   static const std::regex located(R"(^(.*):([0-9]+):([0-9]+): (error|warning|note): (.*)$)");
-  static const std::regex plain(R"(^xpmc: (error|warning|internal error): (.*)$)");
+  static const std::regex plain(R"(^xpmc: (error|warning|internal error|stopped): (.*)$)");
   nlohmann::json out = nlohmann::json::array();
   std::istringstream lines{std::string(text)};
   for (std::string line; std::getline(lines, line);) {
@@ -54,7 +70,8 @@ nlohmann::json diagnostics_of(std::string_view text) {
                      {"line", std::stoul(m[2].str())},
                      {"column", std::stoul(m[3].str())}});
     } else if (std::regex_match(line, m, plain)) {
-      out.push_back({{"severity", m[1].str() == "warning" ? "warning" : "error"},
+      const std::string kind = m[1].str();
+      out.push_back({{"severity", kind == "warning" ? "warning" : kind == "stopped" ? "note" : "error"},
                      {"message", m[2].str()},
                      {"file", nullptr},
                      {"line", nullptr},
@@ -68,25 +85,28 @@ nlohmann::json diagnostics_of(std::string_view text) {
   return out;
 }
 
-nlohmann::json error_document(std::string_view format, int version, nlohmann::json diagnostics) {
+nlohmann::json error_document(std::string_view format, int version, nlohmann::json diagnostics,
+                              std::string_view result) {
   return {{"format", std::string(format)},
           {"version", version},
-          {"result", "error"},
+          {"result", std::string(result)},
           {"diagnostics", std::move(diagnostics)}};
 }
 
 int run_with_json_errors(bool json, std::string_view format, int version,
                          const std::function<int(std::ostream& out, std::ostream& err)>& run, std::ostream& out,
                          std::ostream& err) {
-  if (!json) return run(out, err);
+  if (!json) return run_within_memory(run, out, err);
   std::ostringstream held, copy;
   TeeBuffer tee(err.rdbuf(), copy.rdbuf());
   std::ostream both(&tee);
-  const int code = run(held, both);
+  const int code = run_within_memory(run, held, both);
   both.flush();
   const std::string document = held.str();
-  if (code == kExitBadInput && document.find_first_not_of(" \t\r\n") == std::string::npos) {
-    out << json_document(error_document(format, version, diagnostics_of(copy.str())));
+  const bool none = document.find_first_not_of(" \t\r\n") == std::string::npos;
+  if (none && (code == kExitBadInput || code == kExitInconclusive)) {
+    out << json_document(error_document(format, version, diagnostics_of(copy.str()),
+                                        code == kExitBadInput ? "error" : "stopped"));
   } else {
     out << document;
   }

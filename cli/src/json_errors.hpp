@@ -20,16 +20,23 @@ namespace xpmc::cli {
 /// and carets under a located one are left out.
 nlohmann::json diagnostics_of(std::string_view text);
 
-/// Runs `run(out, err)`. Without `json`, that is all. With it, stdout is
+/// Runs `run(out, err)`; an allocation it does not catch (the --max-memory
+/// limit, or no memory left) stops it with a message, exit 3.
+int run_within_memory(const std::function<int(std::ostream& out, std::ostream& err)>& run, std::ostream& out,
+                      std::ostream& err);
+
+/// Runs `run(out, err)` as run_within_memory does. Without `json`, that is all. With it, stdout is
 /// held until the command returns: when it exits 2 without having written
 /// a document, the error document of `format` and `version` is written
-/// instead; otherwise what it wrote goes out unchanged.
+/// instead, and so it is (result "stopped") when a limit stops it (exit 3)
+/// before it wrote one; otherwise what it wrote goes out unchanged.
 int run_with_json_errors(bool json, std::string_view format, int version,
                          const std::function<int(std::ostream& out, std::ostream& err)>& run, std::ostream& out,
                          std::ostream& err);
 
 /// The error document for diagnostics already gathered (a usage error
 /// found before any command ran).
-nlohmann::json error_document(std::string_view format, int version, nlohmann::json diagnostics);
+nlohmann::json error_document(std::string_view format, int version, nlohmann::json diagnostics,
+                              std::string_view result = "error");
 
 }  // namespace xpmc::cli

@@ -1,4 +1,5 @@
 // The xpmc binary: parses the command line and hands over to the library.
+#include <malloc.h>
 #include <unistd.h>
 
 #include <iostream>
@@ -107,7 +108,10 @@ int run(int argc, char** argv, std::ostream& out, std::ostream& err, xpmc::cli::
   // Every --json run writes one document: on bad input, the error document
   // of its format (json_errors.hpp).
   using xpmc::cli::run_with_json_errors;
-  if (check_cmd->parsed()) return xpmc::cli::run_check(check, out, err);  // its own document says "error"
+  if (check_cmd->parsed()) {  // its own document says "error"
+    return xpmc::cli::run_within_memory([&](auto& o, auto& e) { return xpmc::cli::run_check(check, o, e); }, out,
+                                        err);
+  }
   if (simulate_cmd->parsed()) {
     return run_with_json_errors(simulate.json, "xpmc-trace", 1,
                                 [&](auto& o, auto& e) { return xpmc::cli::run_simulate(simulate, o, e); }, out, err);
@@ -145,6 +149,11 @@ int run(int argc, char** argv, std::ostream& out, std::ostream& err, xpmc::cli::
 // is text for a person; a failed write or close of stdout is an error
 // (exit 2), whatever the command found.
 int main(int argc, char** argv) {
+  // Large blocks (1 MiB and more) always from mmap, so that freeing one
+  // returns it to the system: the resident set follows the counted heap
+  // that --max-memory limits (model/heap.hpp), instead of keeping freed
+  // tables (glibc's threshold otherwise rises with each such free).
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
   xpmc::cli::reserve_standard_descriptors();
   xpmc::cli::DescriptorBuffer out_buffer(STDOUT_FILENO, isatty(STDOUT_FILENO) == 1);
   xpmc::cli::DescriptorBuffer err_buffer(STDERR_FILENO, true);

@@ -25,6 +25,7 @@
 #include "xpmc/explorer/property.hpp"
 #include "xpmc/explorer/robot_system.hpp"
 #include "xpmc/explorer/swarm_system.hpp"
+#include "xpmc/model/heap.hpp"
 #include "xpmc/smt/bmc.hpp"
 
 namespace xpmc::cli {
@@ -355,13 +356,16 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
     }
     max_memory = *size;
   }
+  // --max-memory bounds the whole run (model/heap.hpp): loading and
+  // expanding the model, the search, the properties' working sets.
+  const model::heap::LimitScope heap_limit(max_memory);
   // --time-limit covers loading too: the readers poll this check, and the
   // search gets what is left of the limit.
   const auto started = std::chrono::steady_clock::now();
   const model::StopCheck stop = model::stop_after(options.time_limit);
   auto stopped_loading = [&] {
-    err << fmt::format("xpmc: time limit reached while loading {} (--time-limit {} s): inconclusive\n", options.file,
-                       options.time_limit);
+    err << fmt::format("xpmc: stopped: time limit reached while loading {} (--time-limit {} s): inconclusive\n",
+                       options.file, options.time_limit);
     return kExitInconclusive;
   };
   std::unique_ptr<ControllerInput> controller;
@@ -369,6 +373,10 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
     controller = read_controller(options.file, options.strict, options.expansion, err, stop);
   } catch (const model::Stopped&) {
     return stopped_loading();
+  } catch (const model::heap::LimitReached&) {
+    err << fmt::format("xpmc: stopped: the --max-memory limit ({}) was reached while loading {}: inconclusive\n",
+                       human_bytes(static_cast<double>(max_memory)), options.file);
+    return kExitInconclusive;
   }
   if (!controller) return kExitBadInput;
   const bool fsm = controller->is_fsm();
@@ -799,14 +807,25 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
   eo.order = options.search == "dfs" ? ex::SearchOrder::dfs : ex::SearchOrder::bfs;
   eo.max_states = options.max_states;
   eo.max_depth = options.max_depth;
+  eo.keep_edges = std::any_of(sources.begin(), sources.end(), [](const auto& s) { return s.checker->needs_edges(); });
   eo.max_memory = max_memory;
+  if (model::heap::counting() && max_memory != 0) {
+    // The limit is the process's: the search leaves room for the checks
+    // after it (their estimated working sets) and a sixteenth of the limit
+    // for the report and its traces.
+    eo.max_memory = max_memory - max_memory / 16;
+    eo.after_search = [&sources](std::uint64_t states, std::uint64_t transitions) {
+      std::size_t most = 0;  // the sources are checked one after another
+      for (const auto& s : sources) most = std::max(most, s.checker->working_set(states, transitions));
+      return most;
+    };
+  }
   if (options.time_limit > 0) {
     // what is left of the limit after loading and the runs before this one
     const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     eo.time_limit = std::max(options.time_limit - spent, 1e-6);
   }
   eo.count_bound = options.count_bound;
-  eo.keep_edges = std::any_of(sources.begin(), sources.end(), [](const auto& s) { return s.checker->needs_edges(); });
   const bool show_progress = !options.no_progress && (options.progress_given || isatty(STDERR_FILENO));
   if (show_progress) {
     eo.progress = [&err](const ex::Progress& p) {
@@ -831,9 +850,8 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
       for (auto& r : s.checker->check(result)) results.emplace_back(&s, std::move(r));
     }
   } catch (const std::bad_alloc&) {
-    err << fmt::format("xpmc: error: out of memory while checking the properties on {} states; try "
-                       "--max-states or --max-memory\n",
-                       st.states);
+    err << fmt::format("xpmc: stopped: {} while checking the properties on {} states: inconclusive\n",
+                       model::heap::reached() ? "the --max-memory limit was reached" : "out of memory", st.states);
     return kExitInconclusive;
   }
 
@@ -964,7 +982,9 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
                           {"bytes_per_state", st.bytes_per_state()},
                           {"memory_bytes", st.memory_bytes},
                           {"peak_memory_bytes", st.peak_memory_bytes},
-                          {"peak_rss_bytes", peak_rss_bytes()}};
+                          {"peak_rss_bytes", peak_rss_bytes()},
+                          {"peak_heap_bytes", model::heap::counting() ? nlohmann::json(model::heap::peak())
+                                                                      : nlohmann::json(nullptr)}};
     nlohmann::json fj = nlohmann::json::array();
     for (const auto& f : findings) {
       nlohmann::json j = {{"kind", f.kind}, {"message", f.message}};
