@@ -1,6 +1,8 @@
 // `xpmc render` (render_command.hpp, docs/render.md).
 #include "render_command.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <ostream>
 #include <unordered_map>
@@ -17,7 +19,9 @@
 #include "xpmc/explorer/robot_system.hpp"
 #include "xpmc/explorer/swarm_system.hpp"
 #include "xpmc/fsm_export/controller_diff.hpp"
+#include "xpmc/model/heap.hpp"
 #include "xpmc/model/step.hpp"
+#include "xpmc/model/stop.hpp"
 #include "xpmc/reports/lts_views.hpp"
 #include "xpmc/reports/views.hpp"
 
@@ -75,6 +79,12 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& options) {
                   "Scenario file; implies --robot (quotient and diff views: one robot, not a swarm)");
   cmd->add_flag("--json", options.json, "Print what was drawn as JSON");
   cmd->add_flag("--strict", options.strict, "Treat every Lulu leniency as an error");
+  cmd->add_option("--max-memory", options.max_memory,
+                  "Stop when the run (the search, the drawing and Graphviz's layout) would need more than this "
+                  "size, e.g. 512M, 2G (exit 3)");
+  cmd->add_option("--time-limit", options.time_limit,
+                  "Stop after this many seconds, loading, search and layout included (exit 3)")
+      ->check(seconds());
   add_expansion_options(cmd, options.expansion);
   return cmd;
 }
@@ -164,8 +174,8 @@ std::string verdict_text(const fe::Verdict& v) {
 // (what `xpmc diff` compares). Fills the drawing, the summary and a line
 // for the text output; returns the exit code when it cannot.
 int draw_lts_view(const RenderOptions& options, const ControllerInput& controller, model::Mode mode,
-                  fe::Equivalence equivalence, const fe::Observe& observe, reports::Drawing& drawing,
-                  nlohmann::json& summary, std::string& note, std::ostream& err) {
+                  fe::Equivalence equivalence, const fe::Observe& observe, fe::Budget& budget,
+                  reports::Drawing& drawing, nlohmann::json& summary, std::string& note, std::ostream& err) {
   auto setup = read_one_robot_setup(
       options.profile, options.scenario,
       fmt::format("the {} view draws one robot's controller; this scenario is a swarm", options.view), err);
@@ -181,7 +191,7 @@ int draw_lts_view(const RenderOptions& options, const ControllerInput& controlle
     if (options.view == "quotient") {
       auto loop = controller_loop(controller, setup->profile, mode, setup->scenario, where, err);
       if (!loop) return kExitBadInput;
-      const fe::ControllerLts c = fe::controller_lts(*loop, observe, max_states);
+      const fe::ControllerLts c = fe::controller_lts(*loop, observe, max_states, &budget);
       reports::ControllerSide side{fmt::format("{} ({}, observing {})", options.file, inputs, observed),
                                    reports::robot_observations(c, *loop, observe)};
       auto drawn = reports::quotient_view(c, side, equivalence, lo);
@@ -211,6 +221,7 @@ int draw_lts_view(const RenderOptions& options, const ControllerInput& controlle
     dopt.observe = observe;
     dopt.max_states = max_states;
     dopt.latencies = false;
+    dopt.budget = &budget;
     const fe::DiffPart part = fe::diff_controllers(*la, *lb, dopt);
     const reports::ControllerSide a{options.file, reports::robot_observations(part.lts_a, *la, observe)};
     const reports::ControllerSide b{options.against, reports::robot_observations(part.lts_b, *lb, observe)};
@@ -294,8 +305,39 @@ int run_render(const RenderOptions& options, std::ostream& out, std::ostream& er
     err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
     return kExitBadInput;
   }
-  auto controller = read_controller(options.file, options.strict, options.expansion, err);
+  std::size_t max_memory = 0;
+  if (!options.max_memory.empty()) {
+    const auto size = parse_memory_size(options.max_memory);
+    if (!size || *size == 0) {
+      err << fmt::format("xpmc: error: --max-memory '{}' is not a size such as 512M or 2G\n", options.max_memory);
+      return kExitBadInput;
+    }
+    max_memory = *size;
+  }
+  // Both limits cover the whole run (model/heap.hpp, model/stop.hpp); the
+  // layout runs within what is left of them (reports::RenderLimits).
+  const model::heap::LimitScope heap_limit(max_memory);
+  const auto started = std::chrono::steady_clock::now();
+  const model::StopCheck stop = model::stop_after(options.time_limit);
+  const auto left = [&] {
+    const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return std::max(options.time_limit - spent, 1e-6);
+  };
+  InterruptScope interrupt_scope;
+  std::unique_ptr<ControllerInput> controller;
+  try {
+    controller = read_controller(options.file, options.strict, options.expansion, err, stop);
+  } catch (const model::Stopped&) {
+    err << fmt::format("xpmc: stopped: time limit reached while loading {} (--time-limit {} s)\n", options.file,
+                       options.time_limit);
+    return kExitInconclusive;
+  }
   if (!controller) return kExitBadInput;
+  fe::BudgetLimits budget_limits;
+  budget_limits.time_limit = options.time_limit > 0 ? left() : 0;
+  budget_limits.max_memory = max_memory;
+  budget_limits.interrupt = &interrupted();
+  fe::Budget budget(std::move(budget_limits));
   const bool robot = controller->is_fsm() || options.robot || !options.profile.empty() || !options.scenario.empty();
 
   reports::Drawing drawing;
@@ -303,7 +345,8 @@ int run_render(const RenderOptions& options, std::ostream& out, std::ostream& er
                             {"view", options.view}, {"output", options.output}};
   std::string note;  // a line for the text output
   if (lts_view) {
-    const int code = draw_lts_view(options, *controller, *mode, *equivalence, *observe, drawing, summary, note, err);
+    const int code =
+        draw_lts_view(options, *controller, *mode, *equivalence, *observe, budget, drawing, summary, note, err);
     if (code != kExitHolds) return code;
   } else if (options.view == "structure") {
     if (controller->is_fsm()) {
@@ -369,6 +412,10 @@ int run_render(const RenderOptions& options, std::ostream& out, std::ostream& er
     }
     ex::ExploreOptions eo;
     eo.max_states = options.max_states;
+    // the drawing and the layout after the search get a quarter of the limit
+    eo.max_memory = max_memory - max_memory / 4;
+    if (options.time_limit > 0) eo.time_limit = left();
+    eo.interrupt = &interrupted();
     const ex::ExploreResult result = ex::explore(*system, eo);
     const ex::ExploredGraph& graph = *result.graph;
 
@@ -456,10 +503,20 @@ int run_render(const RenderOptions& options, std::ostream& out, std::ostream& er
   }
   std::string bytes;
   try {
-    bytes = reports::render(drawing, *format);
+    reports::RenderLimits limits;
+    limits.max_memory = max_memory;
+    if (options.time_limit > 0) {
+      limits.deadline = started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(options.time_limit));
+    }
+    limits.interrupt = &interrupted();
+    bytes = reports::render(drawing, *format, limits);
   } catch (const reports::RenderError& e) {
     err << fmt::format("xpmc: error: {}\n", e.what());
     return kExitBadInput;
+  } catch (const reports::RenderStopped& e) {
+    err << fmt::format("xpmc: stopped: {}; nothing was written to {}\n", e.what(), options.output);
+    return kExitInconclusive;
   }
   if (const std::string failed = write_file(options.output, bytes); !failed.empty()) {
     err << fmt::format("xpmc: error: {}\n", failed);

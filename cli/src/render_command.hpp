@@ -32,6 +32,8 @@ struct RenderOptions {
   bool json = false;
   bool strict = false;
   ExpansionOptions expansion{};
+  std::string max_memory;   // e.g. 512M: the whole run, Graphviz's layout included; empty: none
+  double time_limit = 0;    // seconds, loading and layout included; 0: none
 };
 
 CLI::App* add_render_command(CLI::App& app, RenderOptions& options);

@@ -5,12 +5,25 @@
 #include <graphviz/gvc.h>
 #include <graphviz/gvplugin.h>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <memory>
 #include <mutex>
+#include <thread>
 
 #include <fmt/format.h>
 
 #include "xpmc/model/escape.hpp"
+#include "xpmc/model/heap.hpp"
 
 extern "C" {
 extern gvplugin_library_t gvplugin_core_LTX_library;          // renderers: svg, dot, ...
@@ -192,6 +205,131 @@ std::string render(const Drawing& drawing, Format format) {
   gvFreeLayout(gvc, g.get());
   if (rendered != 0) throw RenderError(fmt::format("Graphviz: cannot render {}", renderer));
   return out;
+}
+
+namespace {
+
+// A file in memory (memfd), closed with its owner.
+struct MemoryFile {
+  int fd = -1;
+  explicit MemoryFile(const char* name) : fd(memfd_create(name, MFD_CLOEXEC)) {}
+  ~MemoryFile() {
+    if (fd >= 0) close(fd);
+  }
+  MemoryFile(const MemoryFile&) = delete;
+  MemoryFile& operator=(const MemoryFile&) = delete;
+  std::string read_all() const {
+    std::string out;
+    if (lseek(fd, 0, SEEK_SET) < 0) return out;
+    char buffer[65536];
+    for (;;) {
+      const ssize_t n = ::read(fd, buffer, sizeof buffer);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      out.append(buffer, static_cast<std::size_t>(n));
+    }
+    return out;
+  }
+};
+
+bool write_all(int fd, std::string_view bytes) {
+  while (!bytes.empty()) {
+    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return true;
+}
+
+// The child's data segment now (VmData, bytes): its limit is set above it.
+std::size_t data_segment_bytes() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmData:", 0) == 0) return std::stoull(line.substr(7)) * 1024;  // "VmData:   1234 kB"
+  }
+  return 0;
+}
+
+// The child's exit codes.
+constexpr int kRendered = 0, kRenderError = 2, kHeapLimit = 3, kNoMemory = 4;
+
+[[noreturn]] void render_child(const Drawing& drawing, Format format, std::size_t room, int out_fd, int err_fd) {
+  dup2(err_fd, STDERR_FILENO);  // Graphviz's messages, shown by the parent
+  int code = kRendered;
+  try {
+    if (room != 0) {
+      const std::size_t now = data_segment_bytes();
+      const rlimit data{now + room, now + room};
+      setrlimit(RLIMIT_DATA, &data);
+    }
+    const std::string bytes = render(drawing, format);
+    if (!write_all(out_fd, bytes)) code = kNoMemory;
+  } catch (const RenderError& e) {
+    write_all(out_fd, e.what());
+    code = kRenderError;
+  } catch (const model::heap::LimitReached&) {
+    code = kHeapLimit;
+  } catch (const std::bad_alloc&) {
+    code = kNoMemory;
+  } catch (...) {
+    code = kNoMemory;
+  }
+  _exit(code);
+}
+
+}  // namespace
+
+std::string render(const Drawing& drawing, Format format, const RenderLimits& limits) {
+  if (!limits.limited()) return render(drawing, format);
+  const auto expired = [&] { return limits.deadline && std::chrono::steady_clock::now() >= *limits.deadline; };
+  if (expired()) throw RenderStopped("the time limit was reached before the layout");
+  // What the limit leaves for Graphviz beside the counted heap.
+  std::size_t room = 0;
+  if (limits.max_memory != 0) {
+    const std::size_t held = model::heap::live();
+    if (held >= limits.max_memory) throw RenderStopped("the --max-memory limit leaves no memory for the layout");
+    room = limits.max_memory - held;
+  }
+  const MemoryFile out("xpmc-render-out"), messages("xpmc-render-err");
+  if (out.fd < 0 || messages.fd < 0) throw RenderError(fmt::format("cannot create a memory file: {}", std::strerror(errno)));
+  std::fflush(nullptr);
+  const pid_t child = fork();
+  if (child < 0) throw RenderError(fmt::format("cannot start the layout's process: {}", std::strerror(errno)));
+  if (child == 0) render_child(drawing, format, room, out.fd, messages.fd);
+  int status = 0;
+  const char* stopped = nullptr;
+  for (auto pause = std::chrono::microseconds(200);;) {
+    const pid_t done = waitpid(child, &status, WNOHANG);
+    if (done == child) break;
+    if (done < 0 && errno != EINTR) throw RenderError(fmt::format("lost the layout's process: {}", std::strerror(errno)));
+    if (!stopped && expired()) stopped = "the time limit was reached during the layout";
+    if (!stopped && limits.interrupt && limits.interrupt->load(std::memory_order_relaxed)) stopped = "interrupted during the layout";
+    if (stopped) {
+      kill(child, SIGKILL);
+      while (waitpid(child, &status, 0) < 0 && errno == EINTR) {
+      }
+      throw RenderStopped(stopped);
+    }
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::microseconds(20000));
+  }
+  const std::string said = messages.read_all();
+  if (WIFEXITED(status) && WEXITSTATUS(status) == kRendered) {
+    if (!said.empty()) std::fputs(said.c_str(), stderr);
+    return out.read_all();
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == kRenderError) throw RenderError(out.read_all());
+  if (limits.max_memory != 0) {
+    // Graphviz ends the process when malloc fails ("out of memory", exit
+    // 1); the sanitizers abort. Either way the layout needed more than the
+    // limit left it.
+    throw RenderStopped(fmt::format("the --max-memory limit was reached during the layout ({} left for it)",
+                                    room >= (std::size_t{1} << 20) ? fmt::format("{} MiB", room >> 20)
+                                                                    : fmt::format("{} bytes", room)));
+  }
+  throw RenderError(WIFSIGNALED(status) ? fmt::format("Graphviz's layout ended on signal {}", WTERMSIG(status))
+                                        : fmt::format("Graphviz's layout failed (exit {}): {}", WEXITSTATUS(status), said));
 }
 
 }  // namespace xpmc::reports

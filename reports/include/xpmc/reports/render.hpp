@@ -10,6 +10,8 @@
 // text with the machine's fonts.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -71,5 +73,27 @@ class RenderError : public std::runtime_error {
 
 /// The drawing laid out and rendered: the file's bytes.
 std::string render(const Drawing& drawing, Format format);
+
+/// What a limited rendering may take. Graphviz's layouts allocate through
+/// malloc and cannot be interrupted, so a limited rendering runs in a child
+/// process: its data segment limited (RLIMIT_DATA) to what `max_memory`
+/// leaves beside the parent's counted heap (model/heap.hpp), killed at the
+/// deadline or on the interrupt, its bytes passed back through memory.
+struct RenderLimits {
+  std::size_t max_memory = 0;  // bytes for the whole process; 0: none
+  std::optional<std::chrono::steady_clock::time_point> deadline;
+  const std::atomic<bool>* interrupt = nullptr;
+  bool limited() const noexcept { return max_memory != 0 || deadline || interrupt; }
+};
+
+/// A limit ended a limited rendering; the message says which.
+class RenderStopped : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// render() within `limits` (in-process when none is set). Throws
+/// RenderError as render() does, RenderStopped when a limit ended it.
+std::string render(const Drawing& drawing, Format format, const RenderLimits& limits);
 
 }  // namespace xpmc::reports
