@@ -62,6 +62,9 @@ case "$mode" in
     # The black-box mutation test at full size on the release build: a few
     # hundred seeded mutations per input kind (tests/mutation/mutate.py).
     python3 tests/mutation/mutate.py build/release/cli/xpmc . build/mutation --cases 200 --seed 7 --timeout 60
+    # --max-memory bounds the process: the peak resident set (wait4) of the
+    # issue-20 reproductions under the limit plus the documented constant.
+    python3 tests/memory/rss_limits.py build/release/cli/xpmc .
     ;;
   *)
     echo "usage: bash scripts/bootstrap.sh example|test" >&2

@@ -2,7 +2,7 @@ pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)  # reading SVG ba
 xpmc_test(cli_test SOURCES check_command_test.cpp diff_command_test.cpp output_file_test.cpp render_command_test.cpp
                           readers_test.cpp replay_test.cpp report_command_test.cpp simulate_command_test.cpp
                           verify_command_test.cpp verify_robot_test.cpp verify_smt_test.cpp
-                          verify_hardening_test.cpp
+                          verify_hardening_test.cpp memory_limit_test.cpp
           LIBS xpmc_cli_commands nlohmann_json::nlohmann_json PkgConfig::LIBXML2)
 # output_file_test.cpp runs the binary itself (stdout into /dev/full, what reaches a terminal)
 add_dependencies(cli_test xpmc)

@@ -24,6 +24,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "binary_run.hpp"
 #include "corpus.hpp"
 #include "exit_codes.hpp"
 #include "export_command.hpp"
@@ -36,7 +37,9 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace cli = xpmc::cli;
+using xpmc::testing::BinaryRun;
 using xpmc::testing::contains;
+using xpmc::testing::xpmc_binary;
 using xpmc::testing::Outcome;
 using xpmc::testing::temp_dir;
 using xpmc::testing::write;
@@ -417,39 +420,6 @@ TEST(Hardening, Item7_AnOutputThatIsAnInputIsRefused) {
 }
 
 // --- item 10: stdout ----------------------------------------------------------
-
-struct BinaryRun {
-  int code;
-  std::string out, err;
-};
-
-// Runs the xpmc binary with stdout into `stdout_path` (nothing: a file read back).
-BinaryRun xpmc_binary(const std::vector<std::string>& args, const std::string& stdout_path = "") {
-  const auto dir = fs::temp_directory_path();
-  const std::string tag = fmt::format("xpmc_output_file_test_{}", ::getpid());
-  const fs::path out = stdout_path.empty() ? dir / (tag + ".out") : fs::path(stdout_path);
-  const fs::path err = dir / (tag + ".err");
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (o < 0 || e < 0) ::_exit(127);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
-    std::vector<char*> argv{const_cast<char*>(XPMC_BINARY)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(XPMC_BINARY, argv.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  BinaryRun r{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), "", read(err)};
-  if (stdout_path.empty()) r.out = read(out);
-  fs::remove(err);
-  if (stdout_path.empty()) fs::remove(out);
-  return r;
-}
 
 TEST(Hardening, Item10_AFailedWriteToStdoutIsAnError) {
   const std::string lf = example("light_follower.lulu");
