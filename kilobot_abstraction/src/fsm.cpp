@@ -130,14 +130,25 @@ void outcomes(const Fsm& fsm, const FsmStatus& now, std::optional<std::uint32_t>
   base.next.event = fsm.latch ? event : std::nullopt;
   base.last_message = last;
   const FsmTransition* fired = nullptr;
+  // The first transition in file order from this state on this event
+  // whose guards hold.
+  const auto fires = [&](std::size_t i) {
+    const FsmTransition& t = fsm.transitions[i];
+    if (t.event != *event || !guards_hold(t, answers)) return false;
+    if (std::find(t.from.begin(), t.from.end(), now.state) == t.from.end()) return false;
+    fired = &t;
+    base.transition = static_cast<std::uint32_t>(i);
+    return true;
+  };
   if (event) {
-    for (std::size_t i = 0; i < fsm.transitions.size(); ++i) {
-      const FsmTransition& t = fsm.transitions[i];
-      if (t.event != *event || !guards_hold(t, answers)) continue;
-      if (std::find(t.from.begin(), t.from.end(), now.state) == t.from.end()) continue;
-      fired = &t;
-      base.transition = static_cast<std::uint32_t>(i);
-      break;
+    if (fsm.transitions_from.size() == fsm.states.size() && now.state < fsm.states.size()) {
+      for (const std::uint32_t i : fsm.transitions_from[now.state]) {
+        if (fires(i)) break;
+      }
+    } else {
+      for (std::size_t i = 0; i < fsm.transitions.size(); ++i) {
+        if (fires(i)) break;
+      }
     }
   }
   if (!fired) {
@@ -973,6 +984,17 @@ class FsmReader : TomlReader {
 
 }  // namespace
 
+void Fsm::index_transitions() {
+  transitions_from.assign(states.size(), {});
+  for (std::size_t i = 0; i < transitions.size(); ++i) {
+    for (const std::uint32_t from : transitions[i].from) {
+      auto& list = transitions_from.at(from);
+      // a state listed twice in one transition's `from` is searched once
+      if (list.empty() || list.back() != i) list.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+}
+
 std::optional<Fsm> parse_fsm(const model::SourceFile& file, model::Diagnostics& diagnostics,
                              const model::StopCheck& stop) {
   // Read into a local list so the diagnostics come out in the order of the
@@ -980,6 +1002,7 @@ std::optional<Fsm> parse_fsm(const model::SourceFile& file, model::Diagnostics& 
   // states, transitions).
   model::Diagnostics local;
   auto fsm = FsmReader(file, local, stop).read();
+  if (fsm) fsm->index_transitions();
   std::vector<model::Diagnostic> all = local.all();
   std::stable_sort(all.begin(), all.end(), [](const model::Diagnostic& a, const model::Diagnostic& b) {
     return a.range.begin.offset < b.range.begin.offset;

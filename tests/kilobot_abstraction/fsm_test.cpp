@@ -1233,3 +1233,56 @@ to = "B"
 }
 
 }  // namespace
+
+namespace {
+
+// A tick looks up the transitions from its state (Fsm::transitions_from)
+// instead of scanning all of them: the same reactions as the scan, for
+// every state, latched event, received object and sensor answer of the
+// built-in machines.
+TEST(FsmReact, TheTransitionIndexGivesWhatTheScanGives) {
+  for (const auto name : kb::builtin_fsm_names()) {
+    const auto indexed = kb::builtin_fsm(name);
+    ASSERT_TRUE(indexed) << name;
+    ASSERT_EQ(indexed->transitions_from.size(), indexed->states.size()) << name;
+    kb::Fsm scanned = *indexed;
+    scanned.transitions_from.clear();
+    std::vector<std::optional<std::uint32_t>> events{std::nullopt};
+    for (std::uint32_t e = 0; e < indexed->events.size(); ++e) events.push_back(e);
+    std::vector<std::vector<kb::FsmObject>> answer_sets{{}};
+    for (const auto& sensor : indexed->sensors) {
+      std::vector<std::vector<kb::FsmObject>> next;
+      for (const auto& partial : answer_sets) {
+        for (const kb::FsmObject r : sensor.responses) {
+          next.push_back(partial);
+          next.back().push_back(r);
+        }
+      }
+      answer_sets = std::move(next);
+    }
+    std::size_t compared = 0;
+    for (std::uint32_t s = 0; s < indexed->states.size(); ++s) {
+      for (const auto& latched : events) {
+        for (std::uint32_t o = 0; o <= indexed->objects.size(); ++o) {
+          std::vector<kb::FsmObject> received;
+          if (o < indexed->objects.size()) received.push_back(o);
+          for (const auto& answers : answer_sets) {
+            const kb::FsmStatus now{s, latched};
+            const auto a = kb::react(*indexed, now, received, answers);
+            const auto b = kb::react(scanned, now, received, answers);
+            ASSERT_EQ(a.size(), b.size()) << name << " state " << s;
+            for (std::size_t i = 0; i < a.size(); ++i) {
+              EXPECT_EQ(a[i].next, b[i].next);
+              EXPECT_EQ(a[i].transition, b[i].transition);
+              EXPECT_EQ(a[i].weight * b[i].total, b[i].weight * a[i].total);
+            }
+            ++compared;
+          }
+        }
+      }
+    }
+    EXPECT_GT(compared, indexed->states.size()) << name;
+  }
+}
+
+}  // namespace

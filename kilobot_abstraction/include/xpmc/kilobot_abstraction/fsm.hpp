@@ -101,7 +101,13 @@ struct Fsm {
   bool latch = true;  // the event is kept until another replaces it
   std::vector<FsmSensor> sensors;
   std::vector<FsmTransition> transitions;
+  /// Per state, the indices of the transitions from it in file order: what
+  /// a tick searches (react). parse_fsm builds it; a machine built by hand
+  /// without it (or with another count of states) is searched whole.
+  std::vector<std::vector<std::uint32_t>> transitions_from;
 
+  /// Builds transitions_from from the transitions.
+  void index_transitions();
   std::optional<FsmObject> find_object(std::string_view name) const;
   std::optional<std::uint32_t> find_state(std::string_view name) const;
   std::optional<std::uint32_t> find_event(std::string_view name) const;
