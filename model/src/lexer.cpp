@@ -65,7 +65,8 @@ std::string_view spelling(TokenKind kind) noexcept {
   return "?";
 }
 
-std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics) {
+std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics, const StopCheck& stop) {
+  StopPoll poll(stop, 4096);
   std::vector<Token> tokens;
   const std::string_view text(file.text());
   const auto size = static_cast<std::uint32_t>(text.size());
@@ -82,6 +83,7 @@ std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics) {
       ++i;
       ++line;
       line_start = i;
+      poll.poll();  // once a line (and once a token, below): blank lines and comments count too
       continue;
     }
     if (c == ' ' || c == '\t' || c == '\r') {
@@ -99,6 +101,7 @@ std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics) {
       std::uint32_t digits = 0;
       while (digits < word.size() && std::isdigit(static_cast<unsigned char>(word[digits]))) ++digits;
       if (digits == word.size()) {
+        poll.poll();
         tokens.push_back(Token{TokenKind::number, word, range(i, end)});
         i = end;
         continue;
@@ -120,6 +123,7 @@ std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics) {
         }
       }
       if (bad_percent) break;
+      poll.poll();
       tokens.push_back(Token{TokenKind::identifier, word, range(i, end)});
       i = end;
       continue;
@@ -139,6 +143,7 @@ std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics) {
       break;
     }
     const auto len = static_cast<std::uint32_t>(match->text.size());
+    poll.poll();
     tokens.push_back(Token{match->kind, text.substr(i, len), range(i, i + len)});
     i += len;
   }

@@ -607,7 +607,7 @@ Model Parser::parse_file() {
 
 std::optional<Model> parse(const SourceFile& file, Diagnostics& diagnostics, const StopCheck& stop) {
   const std::size_t errors_before = diagnostics.error_count();
-  std::vector<Token> tokens = lex(file, diagnostics);
+  std::vector<Token> tokens = lex(file, diagnostics, stop);
   if (diagnostics.error_count() != errors_before) return std::nullopt;
   StopPoll(stop).now();
   Parser parser(file, std::move(tokens), diagnostics, stop);

@@ -350,3 +350,28 @@ TEST(LexerTest, SourceFileLinesAndLocations) {
 }
 
 }  // namespace
+
+namespace {
+
+// --time-limit covers lexing (issue 20, item 14): the scan polls its stop
+// check, per token and per line, and gives up with Stopped when it says so;
+// a file shorter than one poll period is lexed whole.
+TEST(LexerTest, TheScanPollsItsStopCheck) {
+  std::string text;
+  for (int i = 0; i < 20000; ++i) text += "a ";
+  const xpmc::model::SourceFile big("big.lulu", text);
+  std::size_t calls = 0;
+  const xpmc::model::StopCheck stop_now = [&calls] { return ++calls > 0; };
+  xpmc::model::Diagnostics d;
+  EXPECT_THROW((void)xpmc::model::lex(big, d, stop_now), xpmc::model::Stopped);
+  EXPECT_EQ(calls, 1u);
+  std::string blank(20000, '\n');
+  const xpmc::model::SourceFile lines("lines.lulu", blank);
+  EXPECT_THROW((void)xpmc::model::lex(lines, d, stop_now), xpmc::model::Stopped);
+  const xpmc::model::SourceFile small("small.lulu", "pi = { A = {a}; e = e; f = f; n = 1; env = {}; B = {}; }");
+  EXPECT_EQ(xpmc::model::lex(small, d, stop_now).back().kind, K::end_of_file);
+  const xpmc::model::StopCheck never = [] { return false; };
+  EXPECT_EQ(xpmc::model::lex(big, d, never).size(), 20001u);
+}
+
+}  // namespace

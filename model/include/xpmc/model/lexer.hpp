@@ -7,6 +7,7 @@
 
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/source.hpp"
+#include "xpmc/model/stop.hpp"
 
 namespace xpmc::model {
 
@@ -43,7 +44,8 @@ struct Token {
 /// Splits `file` into tokens; `#` starts a comment that runs to the end of
 /// the line. Characters outside the language are reported into
 /// `diagnostics` (as errors) and lexing stops there. The result always ends
-/// with an end_of_file token.
-std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics);
+/// with an end_of_file token. `stop` is polled as the scan goes (throwing
+/// Stopped, stop.hpp): `--time-limit` covers lexing a large file too.
+std::vector<Token> lex(const SourceFile& file, Diagnostics& diagnostics, const StopCheck& stop = {});
 
 }  // namespace xpmc::model
