@@ -75,7 +75,17 @@ SwarmLoop::SwarmLoop(std::vector<Controller> models, const Profile& profile, mod
     } else {
       const RobotLoop& sender = *loops_[static_cast<std::size_t>(follower_of_[link.from])];
       for (ObjectId s : sender.sendable()) {
-        if (auto o = receiver.find_object(sender.object_names()[s])) objects.push_back(*o);
+        const std::string& name = sender.object_names()[s];
+        if (auto o = receiver.find_object(name)) {
+          objects.push_back(*o);
+        } else {
+          // what the firmware does with a message of an object its colony
+          // lacks: nothing; said, not silently dropped
+          diagnostics.warning("swarm-message-ignored", scenario.robots[link.to].where,
+                              fmt::format("robot {} may send '{}', which the {} of robot {} does not know: robot {} "
+                                          "ignores it",
+                                          link.from, name, receiver.is_fsm() ? "FSM" : "colony", link.to, link.to));
+        }
       }
     }
     for (ObjectId o : objects) receiver.add_arriving(o);

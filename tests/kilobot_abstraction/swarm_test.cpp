@@ -483,3 +483,29 @@ TEST(Swarm, ProblemsOfTheSwarmAreReported) {
 }
 
 }  // namespace
+
+namespace {
+
+// A follower may send an object another follower's colony does not know:
+// the receiver ignores it, as its firmware would, and a warning says so
+// (it was dropped silently).
+TEST(Swarm, AMessageTheReceiverDoesNotKnowIsIgnoredWithAWarning) {
+  std::string beacon_g = kBeacon;
+  for (std::size_t at = beacon_g.find('R'); at != std::string::npos; at = beacon_g.find('R', at + 1)) {
+    beacon_g[at] = 'G';
+  }
+  auto s = make({beacon_g.c_str(), kReceiver}, std::string("links = [[0, 1]]\n") + kFollower + kFollower);
+  ASSERT_TRUE(s->loop);
+  ASSERT_EQ(s->diagnostics.warning_count(), 1u);
+  const auto& w = s->diagnostics.all().front();
+  EXPECT_EQ(w.code, "swarm-message-ignored");
+  EXPECT_NE(w.message.find("robot 0 may send 'G', which the colony of robot 1 does not know"), std::string::npos)
+      << w.message;
+  // and robot 1 never receives anything
+  const auto r = reach(*s->loop);
+  for (const auto& out : r.edges) {
+    for (const auto& e : out) EXPECT_TRUE(e.record.ticks.at(1).input.received.empty());
+  }
+}
+
+}  // namespace
