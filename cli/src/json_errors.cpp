@@ -100,10 +100,20 @@ int run_with_json_errors(bool json, std::string_view format, int version,
   std::ostringstream held, copy;
   TeeBuffer tee(err.rdbuf(), copy.rdbuf());
   std::ostream both(&tee);
-  const int code = run_within_memory(run, held, both);
+  bool stopped_inside = false;  // by an allocation: what it wrote may be part of a document
+  const int code = run_within_memory(
+      [&](std::ostream& o, std::ostream& e) {
+        try {
+          return run(o, e);
+        } catch (const std::bad_alloc&) {
+          stopped_inside = true;
+          throw;
+        }
+      },
+      held, both);
   both.flush();
   const std::string document = held.str();
-  const bool none = document.find_first_not_of(" \t\r\n") == std::string::npos;
+  const bool none = stopped_inside || document.find_first_not_of(" \t\r\n") == std::string::npos;
   if (none && (code == kExitBadInput || code == kExitInconclusive)) {
     out << json_document(error_document(format, version, diagnostics_of(copy.str()),
                                         code == kExitBadInput ? "error" : "stopped"));

@@ -29,7 +29,8 @@ int run_within_memory(const std::function<int(std::ostream& out, std::ostream& e
 /// held until the command returns: when it exits 2 without having written
 /// a document, the error document of `format` and `version` is written
 /// instead, and so it is (result "stopped") when a limit stops it (exit 3)
-/// before it wrote one; otherwise what it wrote goes out unchanged.
+/// before it wrote one or while it wrote one (an allocation refused: what
+/// it wrote may be a part); otherwise what it wrote goes out unchanged.
 int run_with_json_errors(bool json, std::string_view format, int version,
                          const std::function<int(std::ostream& out, std::ostream& err)>& run, std::ostream& out,
                          std::ostream& err);

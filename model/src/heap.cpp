@@ -12,7 +12,7 @@ std::atomic<bool> g_counting{false};
 std::atomic<std::size_t> g_live{0};
 std::atomic<std::size_t> g_peak{0};
 std::atomic<std::size_t> g_limit{0};
-std::atomic<std::size_t> g_cap{kNone};  // what an allocation may take the count to
+std::atomic<std::size_t> g_cap{kNone};  // what an allocation may take the count to: limit + reserve
 std::atomic<bool> g_reached{false};
 
 void raise_peak(std::size_t now) noexcept {
@@ -31,7 +31,7 @@ std::size_t limit() noexcept { return g_limit.load(std::memory_order_relaxed); }
 void set_limit(std::size_t bytes) noexcept {
   g_limit.store(bytes, std::memory_order_relaxed);
   g_reached.store(false, std::memory_order_relaxed);
-  g_cap.store(bytes == 0 ? kNone : bytes, std::memory_order_relaxed);
+  g_cap.store(bytes == 0 ? kNone : bytes > kNone - kReserve ? kNone : bytes + kReserve, std::memory_order_relaxed);
   g_peak.store(live(), std::memory_order_relaxed);
 }
 
@@ -53,12 +53,7 @@ bool allocated(std::size_t bytes) noexcept {
   const std::size_t now = before + bytes;
   if (now < before || now > g_cap.load(std::memory_order_relaxed)) {
     g_live.fetch_sub(bytes, std::memory_order_relaxed);
-    // Refused: the work that asked stops. What follows it (unwinding,
-    // reporting) gets the reserve.
-    if (!g_reached.exchange(true, std::memory_order_relaxed)) {
-      const std::size_t l = limit();
-      if (l != 0) g_cap.store(l > kNone - kReserve ? kNone : l + kReserve, std::memory_order_relaxed);
-    }
+    g_reached.store(true, std::memory_order_relaxed);  // refused: the work that asked stops
     return false;
   }
   raise_peak(now);

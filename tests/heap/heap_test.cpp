@@ -1,7 +1,6 @@
 // The counted heap (model/heap.hpp) and what --max-memory does with it
 // (issue 20, item 13): every block is counted while it is held; an
-// allocation past the limit is refused, and after that the reserve lets
-// the run report; the search stops at the process's limit, leaving room
+// allocation past the limit and its reserve is refused; the search stops at the process's limit, leaving room
 // for the checks it estimated; a check that the limit refuses is
 // inconclusive, and the properties after it are still checked.
 #include <gtest/gtest.h>
@@ -49,22 +48,23 @@ TEST(Heap, CountsEveryBlockWhileItIsHeld) {
   EXPECT_LE(heap::live(), before + 64 * 1024);
 }
 
-TEST(Heap, RefusesPastTheLimitThenGrantsTheReserve) {
+TEST(Heap, RefusesPastTheLimitAndItsReserve) {
   {
     const heap::LimitScope limit(heap::live() + 4 * kMiB);
     EXPECT_FALSE(heap::over());
     auto fits = std::make_unique<char[]>(2 * kMiB);
-    EXPECT_THROW((void)std::make_unique<char[]>(8 * kMiB), heap::LimitReached);
-    EXPECT_TRUE(heap::reached());
-    EXPECT_TRUE(heap::over());
-    // after a refusal: the reserve, for what reports it, and no more
+    EXPECT_FALSE(heap::over());
+    // past the limit, within the reserve: granted, and the loops stop
     auto report = std::make_unique<char[]>(heap::kReserve / 2);
+    EXPECT_TRUE(heap::over());
+    EXPECT_FALSE(heap::reached());
     EXPECT_THROW((void)std::make_unique<char[]>(heap::kReserve), heap::LimitReached);
+    EXPECT_TRUE(heap::reached());
     EXPECT_LE(heap::peak(), heap::limit() + heap::kReserve);
   }
   {
     const heap::LimitScope limit(heap::live() + 4 * kMiB);
-    EXPECT_EQ(::operator new(8 * kMiB, std::nothrow), nullptr);  // the nothrow form says so instead
+    EXPECT_EQ(::operator new(heap::kReserve + 8 * kMiB, std::nothrow), nullptr);  // the nothrow form says so
     EXPECT_TRUE(heap::reached());
   }
 }
@@ -74,10 +74,10 @@ TEST(Heap, ALimitScopeRestoresThePreviousLimit) {
     const heap::LimitScope outer(heap::live() + 64 * kMiB);
     {
       const heap::LimitScope inner(heap::live() + kMiB);
-      EXPECT_THROW((void)std::make_unique<char[]>(2 * kMiB), std::bad_alloc);
+      EXPECT_THROW((void)std::make_unique<char[]>(heap::kReserve + 2 * kMiB), std::bad_alloc);
     }
     EXPECT_FALSE(heap::reached());
-    EXPECT_NO_THROW((void)std::make_unique<char[]>(2 * kMiB));
+    EXPECT_NO_THROW((void)std::make_unique<char[]>(heap::kReserve + 2 * kMiB));
   }
   EXPECT_EQ(heap::limit(), 0u);
   EXPECT_NO_THROW((void)std::make_unique<char[]>(64 * kMiB));
@@ -129,7 +129,7 @@ TEST(Hardening, Item13_TheSearchLeavesRoomForTheChecks) {
 // A check the limit refuses is inconclusive and says why; the others are
 // still checked (the refused one's working sets are freed).
 TEST(Hardening, Item13_ARefusedCheckIsInconclusiveAndTheOthersGoOn) {
-  auto system = ring(1u << 17);
+  auto system = ring(1u << 20);  // a latency's working set here is far past the reserve
   const ex::ExploreResult r = ex::explore(system, {});
   ASSERT_TRUE(r.complete());
   const auto props = xpmc::testing::parse_props(

@@ -6,19 +6,20 @@
 // model's expansion, the search, the property checks' working sets, the
 // comparison's LTSs, the drawings. A limit set here then bounds them all:
 //
-// - the long loops poll over() (a relaxed load) and stop cleanly, saying
-//   which limit ended them;
-// - an allocation that would take the count past the limit is refused by
-//   throwing LimitReached (a std::bad_alloc), so that no single step of
-//   work (one table growth, one working set) can pass it between polls.
-//   What catches it reports the work it stopped as inconclusive.
+// - the long loops poll over() (a relaxed load) and stop cleanly at the
+//   limit, saying which limit ended them;
+// - an allocation that would take the count past the limit plus a fixed
+//   reserve (kReserve) is refused by throwing LimitReached (a
+//   std::bad_alloc), so that no single step of work (one table growth, one
+//   working set) can run far past it between polls. What catches it
+//   reports the work it stopped as inconclusive. The reserve is also the
+//   room of what follows the work: the report of what was found, its
+//   traces, its JSON document.
 //
-// Once an allocation has been refused, the limit grows by a fixed reserve
-// (kReserve) so that what follows (unwinding, the report of what was found,
-// its traces) has room; the process's peak resident set thus stays under
-// the limit plus a constant: the reserve, the code and the libraries'
-// own (uncounted) data (docs/cli.md, "Memory"). Without the counting
-// allocator, counting() is false, live() 0, and nothing is limited here.
+// The process's peak resident set thus stays under the limit plus a
+// constant: the reserve, the code and the libraries' own (uncounted) data
+// (docs/cli.md, "Memory"). Without the counting allocator, counting() is
+// false, live() 0, and nothing is limited here.
 #pragma once
 
 #include <cstddef>
@@ -26,10 +27,12 @@
 
 namespace xpmc::model::heap {
 
-/// What the limit grows by once it has refused an allocation.
+/// How far past the limit an allocation may take the count before it is
+/// refused: the room of what reports the work the limit stopped.
 inline constexpr std::size_t kReserve = std::size_t{16} << 20;
 
-/// Thrown by operator new in place of an allocation past the limit.
+/// Thrown by operator new in place of an allocation past the limit and
+/// the reserve.
 class LimitReached : public std::bad_alloc {
  public:
   const char* what() const noexcept override { return "the --max-memory limit was reached"; }
