@@ -608,6 +608,12 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
     so.time_limit = options.time_limit;
     so.rlimit = options.rlimit;
     so.probe_rlimit = options.probe_rlimit;
+    if (max_memory != 0) {
+      // Z3 counts its own memory, which the counted heap does not see: it
+      // gets what the limit leaves beside the heap now, at least 1 MiB.
+      const std::size_t held = model::heap::live();
+      so.max_memory = std::max<std::size_t>(held < max_memory ? max_memory - held : 0, std::size_t{1} << 20);
+    }
     so.interrupt = &interrupted();
     const bool smt_progress = !options.no_progress && (options.progress_given || isatty(STDERR_FILENO));
     if (smt_progress) {

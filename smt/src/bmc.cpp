@@ -1,5 +1,6 @@
 #include "xpmc/smt/bmc.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "encoding.hpp"
+#include "xpmc/model/heap.hpp"
 #include "formula.hpp"
 #include "system.hpp"
 
@@ -90,7 +92,10 @@ class Path {
 
 // What stopped a check short: an interrupt, a wall-clock limit, a
 // resource budget, or Z3 itself (`unknown`).
-enum class Cut : std::uint8_t { none, interrupt, run_time, property_time, units, unknown };
+enum class Cut : std::uint8_t { none, interrupt, run_time, property_time, units, memory, unknown };
+
+// Z3 at its max_memory (Options::max_memory): an exception, or an unknown.
+bool out_of_memory(const z3::exception& e) { return std::string_view(e.msg()).find("memory") != std::string_view::npos; }
 
 // One property (or the overflow finding, or the diameter probe) under way.
 struct Pending {
@@ -287,6 +292,9 @@ class Engine {
     // rlimit is relative to the units spent before the check, and 32 bits wide
     const std::uint64_t left = q.units_limit > 0 ? q.units_limit - q.units : 0;
     params.set("rlimit", static_cast<unsigned>(std::min<std::uint64_t>(left, std::numeric_limits<unsigned>::max())));
+    if (options_.max_memory != 0) {  // MiB, at least 1
+      params.set("max_memory", static_cast<unsigned>(std::clamp<std::size_t>(options_.max_memory >> 20, 1, 1u << 30)));
+    }
     solver.set(params);
     z3::expr_vector assumptions(ctx_);
     assumptions.push_back(assumption);
@@ -309,12 +317,28 @@ class Engine {
         }
       });
     }
+    struct JoinWatcher {  // also when the check throws (Z3 out of memory, say)
+      std::atomic<bool>& done;
+      std::thread& watcher;
+      ~JoinWatcher() {
+        done.store(true);
+        if (watcher.joinable()) watcher.join();
+      }
+    };
+    std::optional<JoinWatcher> join_watcher;
+    join_watcher.emplace(JoinWatcher{done, watcher});
     const std::uint64_t units_before = units_spent(solver);
     const auto t0 = Clock::now();
-    const z3::check_result r = solver.check(assumptions);
+    z3::check_result r = z3::unknown;
+    std::string memory_out;  // Z3's own limit (max_memory) reached: it throws instead of answering
+    try {
+      r = solver.check(assumptions);
+    } catch (const z3::exception& e) {
+      if (!out_of_memory(e)) throw;
+      memory_out = e.msg();
+    }
     const double dt = seconds_since(t0);
-    done.store(true);
-    if (watcher.joinable()) watcher.join();
+    join_watcher.reset();
     const std::uint64_t used = units_spent(solver) - units_before;
     ++calls_;
     units_ += used;
@@ -324,7 +348,7 @@ class Engine {
     q.result.seconds += dt;
     if (r == z3::unknown) {
       const Cut cut = fired.load();
-      const std::string reason = solver.reason_unknown();
+      const std::string reason = memory_out.empty() ? std::string(solver.reason_unknown()) : memory_out;
       switch (cut) {
         case Cut::interrupt: stop(q, cut, "interrupted"); break;
         case Cut::run_time: stop(q, cut, run_time_text()); break;
@@ -332,6 +356,10 @@ class Engine {
         default:
           if (q.units_limit > 0 && q.units >= q.units_limit) {
             stop(q, Cut::units, units_text(q));
+          } else if (options_.max_memory != 0 && reason.find("memory") != std::string::npos) {
+            stop(q, Cut::memory,
+                 fmt::format("the --max-memory limit was reached in Z3 ({} MiB left for it: {})",
+                             options_.max_memory >> 20, reason));
           } else {
             stop(q, Cut::unknown, fmt::format("Z3 could not decide ({})", reason));
           }
@@ -730,6 +758,9 @@ std::optional<Report> check(const model::CompiledModel& model, model::Mode mode,
     Engine engine(sys, options);
     return engine.run(properties, diagnostics);
   } catch (const z3::exception& e) {
+    // Z3 out of its max_memory outside a check (encoding): the run stops
+    // at the limit (exit 3, json_errors.hpp), it is no internal error
+    if (options.max_memory != 0 && out_of_memory(e)) throw model::heap::LimitReached();
     throw InternalError(std::string("Z3: ") + e.msg());
   }
 }
@@ -758,6 +789,9 @@ std::optional<Report> check_robot(kilobot::RobotLoop& loop, model::Mode mode,
     Engine engine(sys, options);
     return engine.run(properties, diagnostics);
   } catch (const z3::exception& e) {
+    // Z3 out of its max_memory outside a check (encoding): the run stops
+    // at the limit (exit 3, json_errors.hpp), it is no internal error
+    if (options.max_memory != 0 && out_of_memory(e)) throw model::heap::LimitReached();
     throw InternalError(std::string("Z3: ") + e.msg());
   }
 }
@@ -800,6 +834,9 @@ std::optional<Report> check_swarm(kilobot::SwarmLoop& swarm, model::Mode mode,
     Engine engine(sys, options);
     return engine.run(properties, diagnostics);
   } catch (const z3::exception& e) {
+    // Z3 out of its max_memory outside a check (encoding): the run stops
+    // at the limit (exit 3, json_errors.hpp), it is no internal error
+    if (options.max_memory != 0 && out_of_memory(e)) throw model::heap::LimitReached();
     throw InternalError(std::string("Z3: ") + e.msg());
   }
 }

@@ -122,3 +122,27 @@ TEST(Hardening, Item13_DiffStopsAtTheProcessLimit) {
 }
 
 }  // namespace
+
+namespace {
+
+// The SMT engine: Z3 counts its own memory; its solvers get what the limit
+// leaves beside the counted heap, and a check that reaches it is cut
+// (inconclusive, saying so), never decided.
+TEST(Hardening, Item13_Z3GetsWhatTheLimitLeaves) {
+  const std::string model = example("segregation.lulu");
+  const BinaryRun r = xpmc_binary({"verify", model, "--robot", "--engine", "smt", "--depth", "12", "-p",
+                                   "no_error", "--max-memory", "2M", "--json", "--no-progress"});
+  EXPECT_EQ(r.code, cli::kExitInconclusive) << r.err << r.out;
+  const auto doc = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(doc.contains("properties")) << r.out;
+  for (const auto& p : doc.at("properties")) {
+    EXPECT_EQ(p.at("verdict"), "inconclusive");
+    EXPECT_TRUE(contains(p.at("message").get<std::string>(), "--max-memory limit was reached in Z3")) << p;
+  }
+  // with room, Z3 decides
+  const BinaryRun free = xpmc_binary({"verify", example("light_follower.lulu"), "--engine", "smt", "--depth", "10",
+                                      "-p", "no_error", "--max-memory", "512M", "--no-progress"});
+  EXPECT_EQ(free.code, cli::kExitHolds) << free.err << free.out;
+}
+
+}  // namespace

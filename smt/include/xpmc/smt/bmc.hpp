@@ -73,6 +73,9 @@ struct Options {
   /// seconds for the whole run; 0: none.
   double query_time_limit = 0;
   double time_limit = 0;
+  /// Bytes Z3 may hold (its solvers' `max_memory`, counted by Z3 itself);
+  /// 0: none. A check that reaches it is cut, and says so.
+  std::size_t max_memory = 0;
   /// Set (from a signal handler, say) to stop: a solver call under way is
   /// interrupted, and what is undecided becomes inconclusive.
   const std::atomic<bool>* interrupt = nullptr;
