@@ -19,6 +19,13 @@ add_executable(xpmc_explore_bench explore_bench.cpp)
 target_link_libraries(xpmc_explore_bench PRIVATE xpmc::explorer benchmark::benchmark Boost::headers xpmc_flags)
 target_include_directories(xpmc_explore_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
+# The same, with the heap counted as the xpmc binary counts it
+# (model/heap.hpp): what counting every allocation costs the search.
+add_executable(xpmc_explore_bench_counted explore_bench.cpp)
+target_link_libraries(xpmc_explore_bench_counted PRIVATE xpmc::explorer xpmc::heap_counter benchmark::benchmark
+                      Boost::headers xpmc_flags)
+target_include_directories(xpmc_explore_bench_counted PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 # Minimisation of random LTSs of 10^3, 10^5 and 10^6 states (strong,
 # branching, trace), with time and peak memory.
 add_executable(xpmc_lts_bench lts_bench.cpp)

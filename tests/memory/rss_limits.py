@@ -4,7 +4,11 @@ kernel sees it: the peak resident set (ru_maxrss from wait4, the largest of
 the process and the layout's child) of each of the issue's reproductions,
 run on a release build (the sanitizers inflate the resident set), must stay
 under the limit plus the documented constant (docs/cli.md, "Memory"), and
-the run must stop with exit 3 (or finish), never be killed.
+the run must stop with exit 3 (or finish), never be killed. Then a sweep
+of limits from far below to just above what the segregation controller's
+robot properties need: every run ends with exit 0, 1 or 3 and one JSON
+document, and no verdict it gives differs from the unlimited run's (a
+limit may only make a verdict inconclusive).
 
   python3 tests/memory/rss_limits.py build/release/cli/xpmc [SOURCE_DIR]
 """
@@ -33,6 +37,55 @@ def run(xpmc, args, limit):
     tail = err.read().decode(errors="replace").strip().splitlines()[-1:]
     code = os.waitstatus_to_exitcode(status)
     return code, usage.ru_maxrss * 1024, seconds, tail
+
+
+def verdicts(xpmc, args, limit=None):
+    """Runs a verify --json; returns (exit code, {property: verdict} or the document's result)."""
+    import json
+    import subprocess
+    extra = ["--max-memory", str(limit)] if limit else []
+    p = subprocess.run([xpmc] + args + ["--json", "--no-progress"] + extra, capture_output=True, text=True,
+                       timeout=300)
+    doc = json.loads(p.stdout)
+    if "properties" not in doc:
+        return p.returncode, doc.get("result")
+    return p.returncode, {f"{q['name']}: {q['text']}": q["verdict"] for q in doc["properties"]}
+
+
+def sweep(xpmc, ex):
+    """Limits from 64 KiB up: clean ends, and no verdict that the unlimited run contradicts."""
+    props = tempfile.NamedTemporaryFile("w", suffix=".props", delete=False)
+    with open(os.path.join(ex, "segregation.props")) as f:
+        sections = 0
+        for line in f:  # the %robot section alone
+            sections += line.startswith("%")
+            if sections > 1:
+                break
+            props.write(line)
+    props.close()
+    args = ["verify", os.path.join(ex, "segregation.lulu"), "--props", props.name]
+    code, truth = verdicts(xpmc, args)
+    if code != 1 or not isinstance(truth, dict):
+        print(f"FAIL sweep: the unlimited run exited {code}")
+        return 1
+    failed = 0
+    limit = 64 * 1024
+    while limit <= 4 * MIB:
+        code, got = verdicts(xpmc, args, limit)
+        bad = code not in (0, 1, 3)
+        if isinstance(got, dict):
+            wrong = [k for k, v in got.items() if v != "inconclusive" and v != truth.get(k)]
+        else:
+            wrong = [] if got == "stopped" and code == 3 else [f"result {got}"]
+        inconclusive = sum(v == "inconclusive" for v in got.values()) if isinstance(got, dict) else len(truth)
+        if bad or wrong:
+            failed += 1
+            print(f"FAIL sweep at {limit} bytes: exit {code}, verdicts unlike the unlimited run's: {wrong[:3]}")
+        else:
+            print(f"ok   sweep at {limit / 1024:.0f} KiB: exit {code}, {inconclusive} of {len(truth)} inconclusive")
+        limit = limit * 3 // 2
+    os.unlink(props.name)
+    return failed
 
 
 def main():
@@ -74,7 +127,8 @@ def main():
               f"(limit {limit / MIB:.0f} MiB + {CONSTANT / MIB:.0f}), {seconds:.1f} s"
               + (f"; {tail[0]}" if tail and not ok else ""))
     print(f"rss_limits: {len(cases) - failed} of {len(cases)} within their limit")
-    return 1 if failed else 0
+    swept = sweep(xpmc, ex)
+    return 1 if failed or swept else 0
 
 
 if __name__ == "__main__":
