@@ -205,6 +205,10 @@ TEST(Hardening, Item4_DiffStopsAtItsTimeAndMemoryLimits) {
     const std::string limit = memory ? "the memory limit (1024 bytes) was reached" : "the time limit (1e-09 s) was reached";
     const auto r = diff(o);
     EXPECT_EQ(r.code, 3) << r.err;
+    if (!memory) {  // the limit covers loading too, and a nanosecond ends it there
+      EXPECT_TRUE(contains(r.err, "time limit reached while loading")) << r.err;
+      continue;
+    }
     const auto part = nlohmann::json::parse(r.out).at("parts")[0];
     for (const auto& v : part.at("verdicts")) {
       EXPECT_EQ(v.at("verdict"), "inconclusive");

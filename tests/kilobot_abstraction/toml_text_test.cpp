@@ -71,6 +71,8 @@ TEST(TomlText, ValidTomlIsLeftToTheParser) {
   for (const auto& entry : std::filesystem::recursive_directory_iterator(XPMC_SOURCE_DIR)) {
     const auto path = entry.path();
     if (path.extension() != ".toml" || path.string().find("/build") != std::string::npos ||
+        path.string().find("/fuzz-work/") != std::string::npos ||  // scripts/fuzz.sh's corpora: mutated inputs
+        path.string().find("/bench-work/") != std::string::npos ||
         path.string().find("/tests/fuzz/regressions/") != std::string::npos) {  // bad on purpose
       continue;
     }
