@@ -30,7 +30,7 @@ using xpmc::testing::xpmc_binary;
 
 constexpr std::size_t kMiB = std::size_t{1} << 20;
 
-std::string example(const std::string& name) { return std::string(XPMC_SOURCE_DIR) + "/examples/" + name; }
+std::string in_examples(const std::string& name) { return std::string(XPMC_SOURCE_DIR) + "/examples/" + name; }
 
 nlohmann::json exploration_of(const BinaryRun& r) {
   const auto doc = nlohmann::json::parse(r.out);
@@ -43,8 +43,8 @@ nlohmann::json exploration_of(const BinaryRun& r) {
 // and every verdict is inconclusive.
 TEST(Hardening, Item13_CtlAndLatencyStayWithinTheLimit) {
   const std::size_t limit = 24 * kMiB;
-  const BinaryRun cut = xpmc_binary({"verify", example("segregation.lulu"), "--scenario",
-                                     example("scenarios/segregated.toml"), "-p", "AG EF quiet", "-p",
+  const BinaryRun cut = xpmc_binary({"verify", in_examples("segregation.lulu"), "--scenario",
+                                     in_examples("scenarios/segregated.toml"), "-p", "AG EF quiet", "-p",
                                      "latency robot[3].recv(R) ~> robot[3].led == red", "--json", "--no-progress",
                                      "--max-memory", "24M"});
   EXPECT_EQ(cut.code, cli::kExitInconclusive) << cut.err;
@@ -88,7 +88,7 @@ TEST(Hardening, Item13_RenderStopsAtItsLimitsAndWritesNothing) {
   const fs::path dir = fs::temp_directory_path() / ("xpmc_memory_limit_test_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string picture = (dir / "states.svg").string();
-  const std::vector<std::string> base = {"render", example("segregation.lulu"), "--view", "states", "--robot",
+  const std::vector<std::string> base = {"render", in_examples("segregation.lulu"), "--view", "states", "--robot",
                                          "--max-nodes", "100000", "--max-edges", "1000000", "-o", picture};
   auto memory = base;
   memory.insert(memory.end(), {"--layout", "neato", "--max-memory", "48M"});
@@ -106,7 +106,7 @@ TEST(Hardening, Item13_RenderStopsAtItsLimitsAndWritesNothing) {
   EXPECT_LT(seconds, 30);
   EXPECT_FALSE(fs::exists(picture));
   // within its limits, the same command draws
-  const BinaryRun small = xpmc_binary({"render", example("segregation.lulu"), "--view", "states", "--robot", "-o",
+  const BinaryRun small = xpmc_binary({"render", in_examples("segregation.lulu"), "--view", "states", "--robot", "-o",
                                        picture, "--max-memory", "256M", "--time-limit", "120"});
   EXPECT_EQ(small.code, cli::kExitHolds) << small.err;
   EXPECT_TRUE(fs::exists(picture));
@@ -115,7 +115,7 @@ TEST(Hardening, Item13_RenderStopsAtItsLimitsAndWritesNothing) {
 
 // diff: the comparison's phases stop at the process's limit.
 TEST(Hardening, Item13_DiffStopsAtTheProcessLimit) {
-  const BinaryRun r = xpmc_binary({"diff", example("segregation.lulu"), "fsm:segregation", "--max-memory", "3M",
+  const BinaryRun r = xpmc_binary({"diff", in_examples("segregation.lulu"), "fsm:segregation", "--max-memory", "3M",
                                    "--no-progress", "--json"});
   EXPECT_EQ(r.code, cli::kExitInconclusive) << r.err << r.out;
   EXPECT_FALSE(contains(r.out, "\"equivalent\"")) << r.out;
@@ -129,7 +129,7 @@ namespace {
 // leaves beside the counted heap, and a check that reaches it is cut
 // (inconclusive, saying so), never decided.
 TEST(Hardening, Item13_Z3GetsWhatTheLimitLeaves) {
-  const std::string model = example("segregation.lulu");
+  const std::string model = in_examples("segregation.lulu");
   const BinaryRun r = xpmc_binary({"verify", model, "--robot", "--engine", "smt", "--depth", "12", "-p",
                                    "no_error", "--max-memory", "2M", "--json", "--no-progress"});
   EXPECT_EQ(r.code, cli::kExitInconclusive) << r.err << r.out;
@@ -140,7 +140,7 @@ TEST(Hardening, Item13_Z3GetsWhatTheLimitLeaves) {
     EXPECT_TRUE(contains(p.at("message").get<std::string>(), "--max-memory limit was reached in Z3")) << p;
   }
   // with room, Z3 decides
-  const BinaryRun free = xpmc_binary({"verify", example("light_follower.lulu"), "--engine", "smt", "--depth", "10",
+  const BinaryRun free = xpmc_binary({"verify", in_examples("light_follower.lulu"), "--engine", "smt", "--depth", "10",
                                       "-p", "no_error", "--max-memory", "512M", "--no-progress"});
   EXPECT_EQ(free.code, cli::kExitHolds) << free.err << free.out;
 }
