@@ -10,6 +10,7 @@ xpmc_module(model
     src/model.cpp
     src/parser.cpp
     src/printer.cpp
+    src/runnable.cpp
     src/source.cpp
     src/step.cpp
     src/suggest.cpp

@@ -46,56 +46,42 @@ bool expand_model(model::Model parsed, const model::SourceFile& source, const Ex
 
 std::unique_ptr<RunnableModel> read_runnable(const std::string& file, bool strict, const ExpansionOptions& options,
                                              std::ostream& err, const model::StopCheck& stop) {
-  const model::StopPoll between(stop);
+  const auto flavour = model::parse_wildcard_flavour(options.wildcards);
+  if (!flavour) {  // (the command line's check refuses it first)
+    err << fmt::format("xpmc: error: unknown wildcard flavour '{}'\n", options.wildcards);
+    return nullptr;
+  }
   std::string read_error;
   auto source = model::read_source_file(file, read_error);
   if (!source) {
     err << fmt::format("xpmc: error: {}\n", read_error);
     return nullptr;
   }
-  auto runnable = std::make_unique<RunnableModel>();
-  runnable->source = std::make_unique<model::SourceFile>(std::move(*source));
-  model::LoadOptions load_options;
-  load_options.strict = strict;
-  load_options.stop = stop;
-  model::LoadResult loaded = model::load(*runnable->source, load_options);
-  err << model::render(loaded.diagnostics, *runnable->source);
-  if (!loaded.ok()) {
-    err << fmt::format("{}: {} error{}\n", file, loaded.diagnostics.error_count(),
-                       loaded.diagnostics.error_count() == 1 ? "" : "s");
-    return nullptr;
-  }
-  runnable->parsed = std::move(*loaded.model);
-  runnable->uses_wildcards = model::has_wildcards(runnable->parsed);
-  between.now();
-  // without wildcards the model as read is the one that runs: moved, not copied
-  if (!expand_model(runnable->uses_wildcards ? runnable->parsed : std::move(runnable->parsed), *runnable->source,
-                    options, runnable->expanded, runnable->expansion, err)) {
-    return nullptr;
-  }
-  between.now();
-  if (runnable->uses_wildcards) {
-    // The expansion may break what validation checked on the source (a
-    // wildcard in an agent's objects changes its size): check again.
-    model::Diagnostics after;
-    model::ValidateOptions again = load_options.validate;
-    again.stop = stop;
-    model::validate(runnable->expanded, after, again);
-    if (after.has_errors()) {
-      err << "xpmc: error: the model is not valid once its wildcards are expanded:\n"
-          << model::render(after, *runnable->source);
+  model::RunnableOptions ro;
+  ro.load.strict = strict;
+  ro.load.stop = stop;
+  ro.expansion = model::ExpandOptions{options.robots, options.id, *flavour};
+  ro.require_robots = true;
+  ro.robots_given = options.robots_given;
+  model::LoadedRunnable loaded = model::load_runnable(std::make_unique<model::SourceFile>(std::move(*source)), ro);
+  const model::SourceFile& from = loaded.source();
+  err << model::render(loaded.read, from);
+  switch (loaded.failed) {
+    case model::LoadStep::none: break;
+    case model::LoadStep::read:
+      err << fmt::format("{}: {} error{}\n", file, loaded.read.error_count(), loaded.read.error_count() == 1 ? "" : "s");
       return nullptr;
-    }
+    case model::LoadStep::needs_robots:
+      err << fmt::format("xpmc: error: {} uses wildcards: give the robot ids with --robots N (and --id K)\n",
+                         from.name());
+      return nullptr;
+    case model::LoadStep::revalidate:
+      err << "xpmc: error: the model is not valid once its wildcards are expanded:\n" << model::render(loaded.later, from);
+      return nullptr;
+    case model::LoadStep::expand:
+    case model::LoadStep::compile: err << model::render(loaded.later, from); return nullptr;
   }
-  between.now();
-  model::Diagnostics compile_diagnostics;
-  auto compiled = model::CompiledModel::compile(runnable->expanded, compile_diagnostics);
-  if (!compiled) {
-    err << model::render(compile_diagnostics, *runnable->source);
-    return nullptr;
-  }
-  runnable->compiled = std::make_unique<model::CompiledModel>(std::move(*compiled));
-  return runnable;
+  return std::move(loaded.runnable);
 }
 
 }  // namespace xpmc::cli

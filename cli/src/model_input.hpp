@@ -13,6 +13,7 @@
 #include "xpmc/model/compiled.hpp"
 #include "xpmc/model/expand.hpp"
 #include "xpmc/model/load.hpp"
+#include "xpmc/model/runnable.hpp"
 
 namespace xpmc::cli {
 
@@ -26,16 +27,8 @@ struct ExpansionOptions {
 /// Adds --robots, --id and --wildcards to `cmd`.
 void add_expansion_options(CLI::App* cmd, ExpansionOptions& options);
 
-/// A model read, expanded and compiled; the parts point into each other, so
-/// it is not copyable.
-struct RunnableModel {
-  std::unique_ptr<model::SourceFile> source;
-  model::Model parsed;  // as read; empty when it has no wildcards (then `expanded` is it, moved, not copied)
-  model::Model expanded;
-  model::ExpandOptions expansion;
-  bool uses_wildcards = false;
-  std::unique_ptr<model::CompiledModel> compiled;
-};
+/// A model read, expanded and compiled (model/runnable.hpp).
+using RunnableModel = model::Runnable;
 
 /// Reads, validates, expands and compiles `file`; prints the diagnostics on
 /// `err` and returns nothing when any error stops it. Polls `stop` while it

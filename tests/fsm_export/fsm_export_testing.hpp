@@ -21,6 +21,7 @@
 #include "xpmc/model/compiled.hpp"
 #include "xpmc/model/expand.hpp"
 #include "xpmc/model/load.hpp"
+#include "xpmc/model/runnable.hpp"
 #include "xpmc/model/step.hpp"
 #include "xpmc/model/summary.hpp"
 #include "xpmc/model/validate.hpp"
@@ -28,47 +29,20 @@
 namespace xpmc::testing {
 
 /// A model read, expanded and compiled; the parts point into each other.
-struct CompiledFile {
-  std::unique_ptr<model::SourceFile> source;
-  model::Model parsed;
-  model::Model expanded;
-  bool wildcards = false;
-  std::unique_ptr<model::CompiledModel> compiled;
-};
+using CompiledFile = model::Runnable;
 
 /// Loads Lulu text as `xpmc export promela` does; wildcards range over
 /// robots 0 and 1 (own id 0, flavour every-id). Returns nothing, with the
 /// diagnostics in `error`, when the text is not a runnable model.
 inline std::unique_ptr<CompiledFile> compile_text(const std::string& name, std::string text, std::string& error) {
-  auto f = std::make_unique<CompiledFile>();
-  f->source = std::make_unique<model::SourceFile>(name, std::move(text));
-  model::LoadResult loaded = model::load(*f->source);
+  model::RunnableOptions options;
+  options.expansion = model::ExpandOptions{2, 0, model::WildcardFlavour::every_id};
+  auto loaded = model::load_runnable(std::make_unique<model::SourceFile>(name, std::move(text)), options);
   if (!loaded.ok()) {
-    error = model::render(loaded.diagnostics, *f->source);
+    error = loaded.rendered();
     return nullptr;
   }
-  f->parsed = std::move(*loaded.model);
-  f->wildcards = model::summarize(f->parsed).wildcards != 0;
-  const model::ExpandOptions expansion{f->wildcards ? 2u : 1u, 0, model::WildcardFlavour::every_id};
-  model::Diagnostics diagnostics;
-  auto expanded = model::expand(f->parsed, expansion, diagnostics);
-  if (!expanded) {
-    error = model::render(diagnostics, *f->source);
-    return nullptr;
-  }
-  f->expanded = std::move(*expanded);
-  model::validate(f->expanded, diagnostics, model::LoadOptions{}.validate);
-  if (diagnostics.has_errors()) {
-    error = model::render(diagnostics, *f->source);
-    return nullptr;
-  }
-  auto compiled = model::CompiledModel::compile(f->expanded, diagnostics);
-  if (!compiled) {
-    error = model::render(diagnostics, *f->source);
-    return nullptr;
-  }
-  f->compiled = std::make_unique<model::CompiledModel>(std::move(*compiled));
-  return f;
+  return std::move(loaded.runnable);
 }
 
 /// What a breadth-first search with model::Stepper (mode lulu) finds.

@@ -15,7 +15,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include "../../bench/workload.hpp"
+#include "workload.hpp"
 #include "../explorer/explorer_testing.hpp"
 #include "corpus.hpp"
 #include "generated_models.hpp"
@@ -29,6 +29,7 @@
 #include "xpmc/kilobot_abstraction/robot.hpp"
 #include "xpmc/kilobot_abstraction/scenario.hpp"
 #include "xpmc/model/expand.hpp"
+#include "xpmc/model/runnable.hpp"
 #include "xpmc/model/source.hpp"
 #include "xpmc/model/validate.hpp"
 #include "xpmc/smt/bmc.hpp"
@@ -90,25 +91,14 @@ Reference reference(const CompiledModel& m, Mode mode, std::size_t cap) {
   return r;
 }
 
-struct Built {
-  std::unique_ptr<xpmc::model::SourceFile> source;
-  std::unique_ptr<xpmc::model::Model> expanded;
-  std::unique_ptr<CompiledModel> compiled;
-};
+using Built = xpmc::model::Runnable;
 
+// As the command line loads a model, wildcards over robots 0 and 1.
 std::unique_ptr<Built> build(const std::string& name, const std::string& text) {
-  auto b = std::make_unique<Built>();
-  b->source = std::make_unique<xpmc::model::SourceFile>(name, text);
-  auto loaded = xpmc::model::load(*b->source);
-  if (!loaded.ok()) return nullptr;
-  xpmc::model::Diagnostics d;
-  auto expanded = xpmc::model::expand(*loaded.model, xpmc::model::ExpandOptions{2, 0, {}}, d);
-  if (!expanded) return nullptr;
-  b->expanded = std::make_unique<xpmc::model::Model>(std::move(*expanded));
-  auto compiled = CompiledModel::compile(*b->expanded, d);
-  if (!compiled) return nullptr;
-  b->compiled = std::make_unique<CompiledModel>(std::move(*compiled));
-  return b;
+  xpmc::model::RunnableOptions options;
+  options.expansion = xpmc::model::ExpandOptions{2, 0, {}};
+  auto loaded = xpmc::model::load_runnable(std::make_unique<xpmc::model::SourceFile>(name, text), options);
+  return std::move(loaded.runnable);
 }
 
 // The successors the encoding gives agree with Stepper's at every state of
