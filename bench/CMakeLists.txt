@@ -6,10 +6,12 @@ find_package(benchmark REQUIRED)
 
 # The same cache entry tests/CMakeLists.txt defines (first definition wins).
 set(XPMC_CORPUS_DIR "${PROJECT_SOURCE_DIR}/../shared/corpus/lulu" CACHE PATH "Directory of the Lulu corpus files")
+# The workloads are the tests' too: they live with the test support code.
+set(XPMC_WORKLOADS_DIR ${PROJECT_SOURCE_DIR}/tests/support)
 
 add_executable(xpmc_step_bench step_bench.cpp)
 target_link_libraries(xpmc_step_bench PRIVATE xpmc::model benchmark::benchmark xpmc_flags)
-target_include_directories(xpmc_step_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(xpmc_step_bench PRIVATE ${XPMC_WORKLOADS_DIR})
 target_compile_definitions(xpmc_step_bench PRIVATE XPMC_CORPUS_DIR="${XPMC_CORPUS_DIR}")
 
 # The explorer: its state store against standard hash sets, and whole
@@ -17,14 +19,14 @@ target_compile_definitions(xpmc_step_bench PRIVATE XPMC_CORPUS_DIR="${XPMC_CORPU
 # through xpmc and SPIN).
 add_executable(xpmc_explore_bench explore_bench.cpp)
 target_link_libraries(xpmc_explore_bench PRIVATE xpmc::explorer benchmark::benchmark Boost::headers xpmc_flags)
-target_include_directories(xpmc_explore_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(xpmc_explore_bench PRIVATE ${XPMC_WORKLOADS_DIR})
 
 # The same, with the heap counted as the xpmc binary counts it
 # (model/heap.hpp): what counting every allocation costs the search.
 add_executable(xpmc_explore_bench_counted explore_bench.cpp)
 target_link_libraries(xpmc_explore_bench_counted PRIVATE xpmc::explorer xpmc::heap_counter benchmark::benchmark
                       Boost::headers xpmc_flags)
-target_include_directories(xpmc_explore_bench_counted PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(xpmc_explore_bench_counted PRIVATE ${XPMC_WORKLOADS_DIR})
 
 # Minimisation of random LTSs of 10^3, 10^5 and 10^6 states (strong,
 # branching, trace), with time and peak memory.
@@ -49,7 +51,7 @@ endif()
 # to 10^6 states (a plain program: one run per size, time per item).
 add_executable(xpmc_load_bench load_bench.cpp)
 target_link_libraries(xpmc_load_bench PRIVATE xpmc::kilobot_abstraction xpmc_flags)
-target_include_directories(xpmc_load_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(xpmc_load_bench PRIVATE ${XPMC_WORKLOADS_DIR})
 if(XPMC_BUILD_TESTS)
   add_test(NAME bench.load_smoke COMMAND xpmc_load_bench all 10000)
   set_tests_properties(bench.load_smoke PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "fsm +10000")
@@ -60,5 +62,5 @@ endif()
 # program: one long run per theory, not a repeated measurement).
 add_executable(xpmc_smt_bench smt_bench.cpp)
 target_link_libraries(xpmc_smt_bench PRIVATE xpmc::smt xpmc::explorer xpmc_flags)
-target_include_directories(xpmc_smt_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(xpmc_smt_bench PRIVATE ${XPMC_WORKLOADS_DIR})
 target_compile_definitions(xpmc_smt_bench PRIVATE XPMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

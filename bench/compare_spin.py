@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """xpmc verify against SPIN's pan, side by side, on one scalable model family.
 
-The family (bench/workload.hpp, swarm_family_text): a P swarm of k copies of
+The family (tests/support/workload.hpp, swarm_family_text): a P swarm of k copies of
 one small colony (a single agent that takes one of the two tokens of the
 shared global environment, holds it for a while and gives it back, with
 choices on the way), k = 1..K. Every model is
@@ -27,7 +27,7 @@ import time
 
 
 def family(bench_bin, k):
-    """The k-copy swarm, as Lulu text: bench/workload.hpp's swarm_family_text,
+    """The k-copy swarm, as Lulu text: tests/support/workload.hpp's swarm_family_text,
     printed by the explorer benchmark, so that one source defines it."""
     p = subprocess.run([bench_bin, f"--print_family={k}"], capture_output=True, text=True)
     if p.returncode != 0:

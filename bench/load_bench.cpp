@@ -2,7 +2,7 @@
 // validate, expand, validate again, compile: what `xpmc verify` does before
 // its search; the generated colonies have no wildcards, so the expansion
 // moves the model and the second validation is skipped, as in the CLI) and an FSM file of 10^4 to 10^6 states (parse_fsm), generated
-// by bench/scale_workload.hpp. Prints the seconds of each step and the time
+// by tests/support/scale_workload.hpp. Prints the seconds of each step and the time
 // per agent or state, which stays flat while reading is near-linear (a
 // quadratic step shows as a time per item growing tenfold per line).
 //

@@ -7,7 +7,9 @@ Fails, naming the file and line, when
 - a module's CMakeLists.txt links an xpmc module it may not depend on;
 - a file outside a module includes one of its private headers
   (MODULE/src/*.hpp), other than the module's own unit tests (tests/MODULE/,
-  white-box tests of its internals).
+  white-box tests of its internals);
+- a test includes something of bench/ (test helpers live in tests/support/,
+  which the benchmarks use too).
 
   python3 tests/architecture/check_layers.py [SOURCE_DIR]
   python3 tests/architecture/check_layers.py --self-test   (a tree with one of each, found)
@@ -51,8 +53,10 @@ def self_test():
         write("fsm_export/src/inner.hpp", "")
         write("tests/reports/r.cpp", '#include "../../fsm_export/src/inner.hpp"\n')
         write("tests/fsm_export/f.cpp", '#include "../../fsm_export/src/inner.hpp"\n')  # its own tests: allowed
+        write("tests/model/m.cpp", '#include "../../bench/helper.hpp"\n')
         found = check(root)
-    expected = ["model includes xpmc/explorer", "explorer links xpmc::smt", "a private header of fsm_export"]
+    expected = ["model includes xpmc/explorer", "explorer links xpmc::smt", "a private header of fsm_export",
+                "test helpers live in tests/support/"]
     missing = [e for e in expected if not any(e in p for p in found)]
     print(f"check_layers self-test: {len(found)} found, expected {len(expected)}; missing: {missing}")
     return 0 if not missing and len(found) == len(expected) else 1
@@ -115,6 +119,13 @@ def check(root):
                     own_tests = rel.startswith(os.path.join("tests", owner) + os.sep)
                     if not inside and not own_tests:
                         problems.append(f"{rel}:{number}: includes {target}, a private header of {owner}")
+            if rel.startswith("tests" + os.sep):
+                with open(path, encoding="utf-8", errors="replace") as f:
+                    for number, line in enumerate(f, 1):
+                        m = INCLUDE.match(line)
+                        if m and os.path.normpath(os.path.join(os.path.dirname(rel), m.group(1))).startswith("bench" + os.sep):
+                            problems.append(f"{rel}:{number}: a test includes {m.group(1)}: test helpers live in "
+                                            f"tests/support/")
     return problems
 
 

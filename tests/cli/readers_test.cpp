@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../bench/scale_workload.hpp"
+#include "scale_workload.hpp"
 #include "exit_codes.hpp"
 #include "verify_command.hpp"
 #include "verify_testing.hpp"

@@ -13,7 +13,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include "../../bench/workload.hpp"
+#include "workload.hpp"
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/colony_system.hpp"
 #include "xpmc/explorer/explore.hpp"

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "../../bench/scale_workload.hpp"
+#include "scale_workload.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../bench/workload.hpp"
+#include "workload.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
 
 namespace {

@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../bench/workload.hpp"
+#include "workload.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
 #include "xpmc/kilobot_abstraction/scenario.hpp"
 

@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../bench/workload.hpp"
+#include "workload.hpp"
 #include "small_models.hpp"
 #include "xpmc/kilobot_abstraction/swarm.hpp"
 

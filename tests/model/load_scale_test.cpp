@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../bench/scale_workload.hpp"
+#include "scale_workload.hpp"
 #include "model_testing.hpp"
 #include "xpmc/model/compiled.hpp"
 #include "xpmc/model/expand.hpp"

@@ -2,8 +2,6 @@
 pkg_check_modules(LIBXML2 REQUIRED IMPORTED_TARGET libxml-2.0)
 xpmc_test(reports_test SOURCES views_test.cpp
           LIBS xpmc::reports xpmc::explorer PkgConfig::LIBXML2 fmt::fmt)
-target_include_directories(reports_test PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 # The quotient and diff views of controller LTSs, read back the same way.
 xpmc_test(lts_views_test SOURCES lts_views_test.cpp
           LIBS xpmc::reports xpmc::fsm_export PkgConfig::LIBXML2 fmt::fmt)
-target_include_directories(lts_views_test PRIVATE ${PROJECT_SOURCE_DIR}/bench)

@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../bench/workload.hpp"
+#include "workload.hpp"
 #include "../explorer/explorer_testing.hpp"
 #include "corpus.hpp"
 #include "xpmc/explorer/colony_system.hpp"
