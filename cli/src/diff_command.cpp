@@ -226,14 +226,9 @@ std::optional<DiffRun> compute_diff(const DiffOptions& options, std::ostream& er
   diff.max_states = static_cast<std::size_t>(options.max_states);
   fe::BudgetLimits limits;
   limits.time_limit = options.time_limit;
-  if (!options.max_memory.empty()) {
-    auto size = parse_memory_size(options.max_memory);
-    if (!size || *size == 0) {
-      err << fmt::format("xpmc: error: --max-memory '{}' is not a size such as 512M or 2G\n", options.max_memory);
-      return std::nullopt;
-    }
-    limits.max_memory = *size;
-  }
+  const auto memory_option = max_memory_option(options.max_memory, err);
+  if (!memory_option) return std::nullopt;
+  limits.max_memory = *memory_option;
   limits.interrupt = &interrupted();
   const bool show_progress = !options.no_progress && (options.progress_given || isatty(STDERR_FILENO));
   bool progress_shown = false;

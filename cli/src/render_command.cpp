@@ -305,15 +305,9 @@ int run_render(const RenderOptions& options, std::ostream& out, std::ostream& er
     err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
     return kExitBadInput;
   }
-  std::size_t max_memory = 0;
-  if (!options.max_memory.empty()) {
-    const auto size = parse_memory_size(options.max_memory);
-    if (!size || *size == 0) {
-      err << fmt::format("xpmc: error: --max-memory '{}' is not a size such as 512M or 2G\n", options.max_memory);
-      return kExitBadInput;
-    }
-    max_memory = *size;
-  }
+  const auto memory_option = max_memory_option(options.max_memory, err);
+  if (!memory_option) return kExitBadInput;
+  const std::size_t max_memory = *memory_option;
   // Both limits cover the whole run (model/heap.hpp, model/stop.hpp); the
   // layout runs within what is left of them (reports::RenderLimits).
   const model::heap::LimitScope heap_limit(max_memory);

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <ostream>
 
 #include <fmt/format.h>
 
@@ -94,6 +95,16 @@ std::string human_bytes(double bytes) {
     ++u;
   }
   return u == 0 ? fmt::format("{:.0f} B", bytes) : fmt::format("{:.1f} {}", bytes, units[u]);
+}
+
+std::optional<std::size_t> max_memory_option(const std::string& text, std::ostream& err) {
+  if (text.empty()) return 0;
+  const auto size = parse_memory_size(text);
+  if (!size || *size == 0) {
+    err << fmt::format("xpmc: error: --max-memory '{}' is not a size such as 512M or 2G\n", text);
+    return std::nullopt;
+  }
+  return size;
 }
 
 std::string human_rate(double per_second) {

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstddef>
 #include <cstdint>
+#include <iosfwd>
 #include <limits>
 #include <optional>
 #include <string>
@@ -18,6 +19,10 @@ namespace xpmc::cli {
 /// A size such as 512M, 2G, 100k or 4096 (bytes); nothing when it is not one
 /// or does not fit.
 std::optional<std::size_t> parse_memory_size(const std::string& text);
+/// The value of a --max-memory option: 0 when it is empty (no limit), the
+/// bytes of a size, or nothing (with the message on `err`) when it is not a
+/// size or is 0.
+std::optional<std::size_t> max_memory_option(const std::string& text, std::ostream& err);
 
 /// A validator for a whole-number option: decimal digits only (no sign,
 /// no blank, no exponent), at most `max`. "-1" or a number past the type's

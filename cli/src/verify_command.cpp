@@ -347,15 +347,9 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
     err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
     return kExitBadInput;
   }
-  std::size_t max_memory = 0;
-  if (!options.max_memory.empty()) {
-    auto size = parse_memory_size(options.max_memory);
-    if (!size || *size == 0) {
-      err << fmt::format("xpmc: error: --max-memory '{}' is not a size such as 512M or 2G\n", options.max_memory);
-      return kExitBadInput;
-    }
-    max_memory = *size;
-  }
+  const auto memory_option = max_memory_option(options.max_memory, err);
+  if (!memory_option) return kExitBadInput;
+  const std::size_t max_memory = *memory_option;
   // --max-memory bounds the whole run (model/heap.hpp): loading and
   // expanding the model, the search, the properties' working sets.
   const model::heap::LimitScope heap_limit(max_memory);
