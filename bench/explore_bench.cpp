@@ -115,11 +115,12 @@ using BoostSet = boost::unordered_set<CString, StringHash, std::equal_to<CString
 
 void BM_Explore(benchmark::State& state) {
   const auto k = static_cast<std::uint32_t>(state.range(0));
-  const bool edges = state.range(1) != 0;
+  const bool edges = state.range(1) != 0;  // 1: the edges, 2: the edges and their labels
   auto r = workload::load_text("swarm.lulu", workload::swarm_family_text(k));
   explorer::ColonySystem system(*r->compiled, model::Mode::lulu);
   explorer::ExploreOptions o;
   o.keep_edges = edges;
+  o.keep_labels = state.range(1) == 2;
   explorer::Statistics st;
   for (auto _ : state) {
     const auto result = explorer::explore(system, o);
@@ -143,6 +144,7 @@ BENCHMARK(BM_Explore)
     ->Args({4, 0})
     ->Args({6, 0})
     ->Args({6, 1})
+    ->Args({6, 2})
     ->Args({7, 0})
     ->Unit(benchmark::kMillisecond);
 

@@ -9,6 +9,7 @@ xpmc_module(explorer
     src/robot_system.cpp
     src/swarm_system.cpp
     src/state_store.cpp
+    src/trace.cpp
   PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction)
 # xxHash is used header-only (XXH_INLINE_ALL), so nothing is linked.
 target_include_directories(xpmc_explorer PRIVATE ${XXHASH_INCLUDE_DIRS})

@@ -12,7 +12,7 @@ xpmc_module(fsm_export
     src/budget.cpp
     src/firmware.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/firmware_runtime_files.cpp
-  PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction Boost::headers)
+  PUBLIC_DEPS xpmc::model xpmc::kilobot_abstraction xpmc::explorer Boost::headers)
 
 # The firmware runtime's C files, carried in the binary for xpmc export firmware.
 set(XPMC_FIRMWARE_RUNTIME_FILES

@@ -410,45 +410,23 @@ int run_render(const RenderOptions& options, std::ostream& out, std::ostream& er
     eo.max_memory = max_memory - max_memory / 4;
     if (options.time_limit > 0) eo.time_limit = left();
     eo.interrupt = &interrupted();
+    eo.keep_labels = swarm_system == nullptr;  // the edges' texts
     const ex::ExploreResult result = ex::explore(*system, eo);
     const ex::ExploredGraph& graph = *result.graph;
 
     reports::StateLabels labels;
-    std::optional<model::Stepper> stepper;
     if (colony_system) {
       const auto& m = *controller->colony->compiled;
-      stepper.emplace(m, *mode);
       labels.state = [&m](std::span<const std::uint32_t> s) { return colony_label(m, s); };
-      labels.edges = [&stepper](std::span<const std::uint32_t> s) {
-        std::vector<std::pair<std::vector<std::uint32_t>, std::string>> edges;
-        model::Configuration c{{s.begin(), s.end()}};
-        if (stepper->enumerate(c) != model::StepStatus::finished) return edges;
-        for (const auto& succ : stepper->successors()) {
-          edges.emplace_back(std::vector<std::uint32_t>(succ.words.begin(), succ.words.end()),
-                             fmt::format("p = {:.3g}", succ.probability));
-        }
-        return edges;
-      };
+      labels.edge = [](std::span<const std::uint32_t>, double p) { return fmt::format("p = {:.3g}", p); };
     } else if (robot_system) {
-      auto& loop = robot_system->loop();
+      const auto& loop = robot_system->loop();
       labels.state = [&loop](std::span<const std::uint32_t> s) { return robot_label(loop, s); };
-      labels.edges = [&loop](std::span<const std::uint32_t> s) {
-        std::vector<std::pair<std::vector<std::uint32_t>, std::string>> edges;
-        if (loop.expand(s) != model::StepStatus::finished) return edges;
-        for (std::size_t k = 0; k < loop.successor_count(); ++k) {
-          const auto& in = loop.successor_record(k).input;
-          std::vector<std::string> got;
-          for (auto o : in.received) got.push_back(loop.object_names()[o]);
-          std::string label = got.empty() ? "" : fmt::format("in {}", words_list(got));
-          for (const auto& [agent, response] : in.answers) {
-            label += (label.empty() ? "" : ", ") + loop.object_names()[response];
-          }
-          edges.emplace_back(std::vector<std::uint32_t>(loop.successor(k).begin(), loop.successor(k).end()), label);
-        }
-        return edges;
+      labels.edge = [robot_system](std::span<const std::uint32_t> label, double) {
+        return robot_system->label_text(label);
       };
     } else {
-      auto& swarm = swarm_system->swarm();
+      const auto& swarm = swarm_system->swarm();
       labels.state = [&swarm](std::span<const std::uint32_t> s) {
         std::string text;
         for (std::size_t k = 0; k < swarm.follower_count(); ++k) {

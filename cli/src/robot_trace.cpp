@@ -161,36 +161,6 @@ std::optional<RobotSetup> read_robot_setup(const std::string& profile_path, cons
 
 namespace {
 
-template <typename Trace, typename Loop>
-Trace rebuild_ticks(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph, Loop& loop) {
-  Trace t;
-  for (std::uint32_t s : evidence.states) t.states.push_back(graph.words(s));
-  if (evidence.overflow) t.states.push_back(evidence.overflow->words);
-  if (evidence.loop_start) {
-    if (*evidence.loop_start + 1 == evidence.states.size() && graph.terminal(evidence.states.back())) {
-      t.terminal_loop = true;
-    } else {
-      t.states.push_back(t.states[*evidence.loop_start]);
-    }
-    t.loop_start = *evidence.loop_start;
-  }
-  for (std::size_t i = 0; i + 1 < t.states.size(); ++i) {
-    loop.expand(t.states[i]);
-    bool found = false;
-    for (std::size_t k = 0; k < loop.successor_count() && !found; ++k) {
-      const auto s = loop.successor(k);
-      if (std::equal(s.begin(), s.end(), t.states[i + 1].begin(), t.states[i + 1].end())) {
-        t.ticks.push_back(loop.successor_record(k));
-        found = true;
-      }
-    }
-    if (!found) {
-      throw std::logic_error(fmt::format("internal error: tick {} of the evidence is not a tick of the robot", i + 1));
-    }
-  }
-  return t;
-}
-
 // One robot's tick, indented: its inputs, its colony's step, what it shows.
 void print_tick(const kilobot::RobotLoop& loop, std::size_t tick, const kilobot::TickRecord& rec,
                 const std::vector<std::uint32_t>& before_state, const std::vector<std::uint32_t>& after_state,
@@ -216,9 +186,10 @@ void print_tick(const kilobot::RobotLoop& loop, std::size_t tick, const kilobot:
 
 }  // namespace
 
-RobotTrace rebuild_robot_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
-                               kilobot::RobotLoop& loop) {
-  return rebuild_ticks<RobotTrace>(evidence, graph, loop);
+RobotTrace robot_trace(const explorer::Trace& trace, const explorer::RobotSystem& system) {
+  RobotTrace t{trace.states, {}, trace.loop_start, trace.terminal_loop};
+  for (const auto& label : trace.labels) t.ticks.push_back(system.tick_record(label));
+  return t;
 }
 
 void print_robot_trace(const RobotTrace& t, const kilobot::RobotLoop& loop, std::ostream& out) {
@@ -265,9 +236,10 @@ std::optional<SwarmModels> swarm_models(const RunnableModel& base, const std::st
   return out;
 }
 
-SwarmTrace rebuild_swarm_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
-                               kilobot::SwarmLoop& swarm) {
-  return rebuild_ticks<SwarmTrace>(evidence, graph, swarm);
+SwarmTrace swarm_trace(const explorer::Trace& trace, const explorer::SwarmSystem& system) {
+  SwarmTrace t{trace.states, {}, trace.loop_start, trace.terminal_loop};
+  for (const auto& label : trace.labels) t.ticks.push_back(system.swarm_record(label));
+  return t;
 }
 
 namespace {
@@ -770,7 +742,7 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
     }
     explorer::SwarmSystem system(controllers, setup->profile, *mode, setup->scenario, d);
     if (d.has_errors()) return report();
-    kilobot::SwarmLoop& swarm = system.swarm();
+    kilobot::SwarmLoop swarm = system.swarm();  // replayed on its own copy
     nlohmann::json header = header_of(swarm.loop(0), runnable, traced_file, *mode);
     require_header(trace, header);
     states.push_back(swarm.initial());
@@ -848,7 +820,7 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
 
   explorer::RobotSystem system(controller->controller(), setup->profile, *mode, setup->scenario, d);
   if (d.has_errors()) return report();
-  kilobot::RobotLoop& loop = system.loop();
+  kilobot::RobotLoop loop = system.loop();  // replayed on its own copy
   require_header(trace, header_of(loop, runnable, traced_file, *mode));
   states.push_back(loop.initial());
   require_same(trace_field(trace, "initial_state", ""), loop.state_text(states.back()), "", "initial_state");

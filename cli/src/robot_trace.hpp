@@ -19,7 +19,10 @@
 #include "trace_format.hpp"
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/explore.hpp"
+#include "xpmc/explorer/robot_system.hpp"
+#include "xpmc/explorer/swarm_system.hpp"
 #include "xpmc/explorer/system.hpp"
+#include "xpmc/explorer/trace.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
 #include "xpmc/kilobot_abstraction/swarm.hpp"
 
@@ -46,10 +49,8 @@ struct RobotTrace {
   bool terminal_loop = false;
 };
 
-/// Rebuilds the ticks of `evidence` by expanding each state again; a state
-/// that is no successor of the one before is an internal error (thrown).
-RobotTrace rebuild_robot_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
-                               kilobot::RobotLoop& loop);
+/// The explorer's trace of a robot, its labels read as ticks.
+RobotTrace robot_trace(const explorer::Trace& trace, const explorer::RobotSystem& system);
 void print_robot_trace(const RobotTrace& trace, const kilobot::RobotLoop& loop, std::ostream& out);
 /// `r` is the colony as read (nullptr for an FSM, whose trace names it by `file`).
 nlohmann::json robot_trace_json(const RobotTrace& trace, const kilobot::RobotLoop& loop, const RunnableModel* r,
@@ -72,8 +73,7 @@ struct SwarmTrace {
   std::optional<std::size_t> loop_start;
   bool terminal_loop = false;
 };
-SwarmTrace rebuild_swarm_trace(const explorer::Evidence& evidence, const explorer::ExploredGraph& graph,
-                               kilobot::SwarmLoop& swarm);
+SwarmTrace swarm_trace(const explorer::Trace& trace, const explorer::SwarmSystem& system);
 void print_swarm_trace(const SwarmTrace& trace, const kilobot::SwarmLoop& swarm, std::ostream& out);
 nlohmann::json swarm_trace_json(const SwarmTrace& trace, const kilobot::SwarmLoop& swarm, const RunnableModel* r,
                                 const std::string& file, model::Mode mode, const RobotSetup& setup,

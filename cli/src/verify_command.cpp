@@ -25,6 +25,7 @@
 #include "xpmc/explorer/property.hpp"
 #include "xpmc/explorer/robot_system.hpp"
 #include "xpmc/explorer/swarm_system.hpp"
+#include "xpmc/explorer/trace.hpp"
 #include "xpmc/model/heap.hpp"
 #include "xpmc/smt/bmc.hpp"
 
@@ -43,27 +44,13 @@ struct PropertySource {
   std::unique_ptr<ex::PropertyChecker> checker;
 };
 
-// One step of a trace, rebuilt from two consecutive configurations by
-// finding the successor that leads from one to the other.
+// One step of a colony's trace: what the step did and where it led.
 struct TraceStep {
   model::StepStatus status = model::StepStatus::finished;
   std::vector<model::AgentChoice> choice;
   model::StepError error;
   Configuration after;
 };
-
-bool rebuild_step(model::Stepper& stepper, const Configuration& from, const Configuration& to, TraceStep& step) {
-  if (stepper.enumerate(from) != model::StepStatus::finished) return false;
-  for (const auto& s : stepper.successors()) {
-    if (!std::equal(s.words.begin(), s.words.end(), to.words.begin(), to.words.end())) continue;
-    step.status = s.status;
-    step.choice.assign(s.choice.begin(), s.choice.end());
-    step.error = s.error;
-    step.after = to;
-    return true;
-  }
-  return false;
-}
 
 struct Trace {
   std::vector<Configuration> configurations;  // [0] initial
@@ -72,26 +59,16 @@ struct Trace {
   bool terminal_loop = false;
 };
 
-Trace rebuild(const ex::Evidence& evidence, const ex::ExploredGraph& graph, model::Stepper& stepper) {
+// The explorer's trace of a colony, its labels read as steps.
+Trace colony_trace(const ex::Trace& trace, const ex::ColonySystem& system) {
   Trace t;
-  for (std::uint32_t s : evidence.states) t.configurations.push_back(Configuration{graph.words(s)});
-  if (evidence.overflow) t.configurations.push_back(Configuration{evidence.overflow->words});
-  if (evidence.loop_start) {
-    if (*evidence.loop_start + 1 == evidence.states.size() && graph.terminal(evidence.states.back())) {
-      t.terminal_loop = true;
-    } else {
-      // close the cycle: one more step, back to the loop's first configuration
-      t.configurations.push_back(t.configurations[*evidence.loop_start]);
-    }
-    t.loop_start = *evidence.loop_start;
+  for (const auto& s : trace.states) t.configurations.push_back(Configuration{s});
+  for (std::size_t i = 0; i < trace.steps(); ++i) {
+    auto label = system.step_label(trace.labels[i]);
+    t.steps.push_back(TraceStep{label.status, std::move(label.choice), label.error, t.configurations[i + 1]});
   }
-  for (std::size_t i = 0; i + 1 < t.configurations.size(); ++i) {
-    TraceStep step;
-    if (!rebuild_step(stepper, t.configurations[i], t.configurations[i + 1], step)) {
-      throw std::logic_error(fmt::format("internal error: step {} of the evidence is not a step of the model", i + 1));
-    }
-    t.steps.push_back(std::move(step));
-  }
+  t.loop_start = trace.loop_start;
+  t.terminal_loop = trace.terminal_loop;
   return t;
 }
 
@@ -857,34 +834,31 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
 
   // Findings that are not properties: counts past the bound, and counts
   // past 255 (the firmware's uint8_t).
-  std::optional<model::Stepper> stepper;
-  if (runnable) stepper.emplace(*runnable->compiled, *mode);
+  const auto* colony_system = dynamic_cast<const ex::ColonySystem*>(&system);
   // Evidence as a replayable trace and as text, for a colony or a robot.
   auto evidence_json = [&](const ex::Evidence& e) {
+    const ex::Trace t = ex::trace_of(system, graph, e);
     if (swarm_system) {
-      return swarm_trace_json(rebuild_swarm_trace(e, graph, swarm_system->swarm()), swarm_system->swarm(), runnable,
-                              options.file, *mode, *setup, e.what);
+      return swarm_trace_json(swarm_trace(t, *swarm_system), swarm_system->swarm(), runnable, options.file, *mode,
+                              *setup, e.what);
     }
     if (robot_system) {
-      return robot_trace_json(rebuild_robot_trace(e, graph, robot_system->loop()), robot_system->loop(), runnable,
-                              options.file, *mode, *setup, e.what);
+      return robot_trace_json(robot_trace(t, *robot_system), robot_system->loop(), runnable, options.file, *mode,
+                              *setup, e.what);
     }
-    return trace_json(rebuild(e, graph, *stepper), *runnable, options.file, *mode, e.what);
+    return trace_json(colony_trace(t, *colony_system), *runnable, options.file, *mode, e.what);
   };
   auto evidence_text = [&](const ex::Evidence& e, std::ostream& o) {
+    const ex::Trace t = ex::trace_of(system, graph, e);
     if (swarm_system) {
-      print_swarm_trace(rebuild_swarm_trace(e, graph, swarm_system->swarm()), swarm_system->swarm(), o);
+      print_swarm_trace(swarm_trace(t, *swarm_system), swarm_system->swarm(), o);
     } else if (robot_system) {
-      print_robot_trace(rebuild_robot_trace(e, graph, robot_system->loop()), robot_system->loop(), o);
+      print_robot_trace(robot_trace(t, *robot_system), robot_system->loop(), o);
     } else {
-      print_trace(rebuild(e, graph, *stepper), *runnable->compiled, o);
+      print_trace(colony_trace(t, *colony_system), *runnable->compiled, o);
     }
   };
-  auto evidence_steps = [&](const ex::Evidence& e) {
-    return swarm_system   ? rebuild_swarm_trace(e, graph, swarm_system->swarm()).ticks.size()
-           : robot_system ? rebuild_robot_trace(e, graph, robot_system->loop()).ticks.size()
-                          : rebuild(e, graph, *stepper).steps.size();
-  };
+  auto evidence_steps = [&](const ex::Evidence& e) { return ex::trace_of(system, graph, e).steps(); };
   struct Finding {
     std::string kind, message;
     std::optional<ex::Evidence> evidence;

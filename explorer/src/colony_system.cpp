@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -58,8 +59,7 @@ std::string colony_names(const CompiledModel& m, const std::vector<std::uint32_t
 }  // namespace
 
 ColonySystem::ColonySystem(const model::CompiledModel& model, model::Mode mode, Injections injections)
-    : model_(model), stepper_(model, mode), injections_(std::move(injections)) {
-  scratch_.words.resize(model.word_count());
+    : model_(model), mode_(mode), injections_(std::move(injections)) {
   analyse();
 }
 
@@ -166,9 +166,47 @@ std::vector<WordDomain> ColonySystem::domains() const {
 
 std::vector<std::vector<std::uint32_t>> ColonySystem::initial_states() const { return {model_.initial().words}; }
 
-model::StepStatus ColonySystem::expand(std::span<const std::uint32_t> state) {
-  std::copy(state.begin(), state.end(), scratch_.words.begin());
-  return stepper_.enumerate(scratch_);
+namespace {
+struct StepperSpace final : Workspace {
+  StepperSpace(const CompiledModel& model, model::Mode mode) : stepper(model, mode) {
+    from.words.resize(model.word_count());
+  }
+  model::Stepper stepper;
+  model::Configuration from;
+};
+}  // namespace
+
+model::StepStatus ColonySystem::successors(std::span<const std::uint32_t> state, Successors& out) const {
+  auto& space = out.workspace<StepperSpace>(this, [&] { return std::make_unique<StepperSpace>(model_, mode_); });
+  std::copy(state.begin(), state.end(), space.from.words.begin());
+  out.clear(model_.word_count());
+  const auto status = space.stepper.enumerate(space.from);
+  if (status != model::StepStatus::finished) return status;
+  for (const auto& s : space.stepper.successors()) {
+    if (out.labels) model::append_label(s.status, s.choice, s.error, out.label_words());
+    out.add(s.words, s.probability);
+  }
+  return status;
+}
+
+model::StepLabel ColonySystem::step_label(std::span<const std::uint32_t> label) const {
+  std::size_t at = 0;
+  auto step = model::read_step_label(label, at, model_.agents().size());
+  if (at != label.size()) throw std::invalid_argument("a step label has words past its end");
+  return step;
+}
+
+std::string ColonySystem::label_text(std::span<const std::uint32_t> label) const {
+  const auto step = step_label(label);
+  std::string out;
+  for (std::size_t a = 0; a < step.choice.size(); ++a) {
+    const auto& agent = model_.agents()[a];
+    const auto& c = step.choice[a];
+    out += fmt::format("{}{}: {}", out.empty() ? "" : ", ", agent.name,
+                       c.program < 0 ? std::string("idle") : fmt::format("program {}", c.program + 1));
+  }
+  if (step.status == model::StepStatus::error) out += " (error)";
+  return out;
 }
 
 std::string ColonySystem::state_text(std::span<const std::uint32_t> state) const {

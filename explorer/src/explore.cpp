@@ -1,6 +1,7 @@
 #include "xpmc/explorer/explore.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <new>
 #include <stdexcept>
 
@@ -18,6 +19,29 @@ std::string_view to_string(Limit limit) noexcept {
     case Limit::interrupted: return "interrupted";
   }
   return "?";
+}
+
+std::uint32_t LabelTable::intern(std::span<const std::uint32_t> words, double probability) {
+  std::uint64_t h = 0x9e3779b97f4a7c15ull ^ std::hash<double>{}(probability);
+  for (std::uint32_t w : words) h = (h ^ w) * 0x100000001b3ull;
+  for (auto [it, end] = index_.equal_range(h); it != end; ++it) {
+    const auto known = this->words(it->second);
+    if (probabilities_[it->second] == probability && std::equal(known.begin(), known.end(), words.begin(), words.end())) {
+      return it->second;
+    }
+  }
+  const auto id = size();
+  words_.insert(words_.end(), words.begin(), words.end());
+  starts_.push_back(words_.size());
+  probabilities_.push_back(probability);
+  index_.emplace(h, id);
+  return id;
+}
+
+std::size_t LabelTable::memory_bytes() const noexcept {
+  return 4 * words_.capacity() + 8 * (starts_.capacity() + probabilities_.capacity()) +
+         index_.size() * (sizeof(std::uint64_t) + sizeof(std::uint32_t) + 2 * sizeof(void*)) +
+         index_.bucket_count() * sizeof(void*);
 }
 
 std::vector<std::uint32_t> ExploredGraph::words(std::uint32_t state) const {
@@ -69,17 +93,21 @@ std::vector<std::uint32_t> ExploredGraph::path_to(std::uint32_t s) const {
 // rather than threaded through a long function.
 class Explorer {
  public:
-  Explorer(TransitionSystem& system, const ExploreOptions& options)
+  Explorer(const TransitionSystem& system, const ExploreOptions& options)
       : system_(system),
         options_(options),
         graph_(std::make_unique<ExploredGraph>(make_codec(system, options))),
         words_(system.word_count()),
-        packed_(graph_->codec().bytes() + 8) {}
+        packed_(graph_->codec().bytes() + 8) {
+    labels_ = options.keep_edges && options.keep_labels;
+    successors_.labels = labels_;
+    graph_->keep_labels_ = labels_;
+  }
 
   ExploreResult run();
 
  private:
-  static StateCodec make_codec(TransitionSystem& system, const ExploreOptions& options) {
+  static StateCodec make_codec(const TransitionSystem& system, const ExploreOptions& options) {
     const auto domains = system.domains();
     if (domains.size() != system.word_count()) throw std::logic_error("domains() disagrees with word_count()");
     return StateCodec(domains, options.count_bound);
@@ -100,7 +128,8 @@ class Explorer {
     const ExploredGraph& g = *graph_;
     return g.store_.memory_bytes() + g.kinds_.capacity() + 4 * (g.parents_.capacity() + g.depths_.capacity()) +
            8 * g.offsets_.capacity() + 4 * g.targets_.capacity() + 8 * dfs_edges_.capacity() +
-           4 * (dfs_stack_.capacity() + g.level_starts_.capacity());
+           4 * (dfs_stack_.capacity() + g.level_starts_.capacity()) + 4 * g.edge_labels_.capacity() +
+           4 * dfs_labels_.capacity() + g.labels_.memory_bytes();
   }
   double elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -111,8 +140,10 @@ class Explorer {
   bool check_limits(std::uint32_t depth);
   void report_progress(std::uint32_t depth);
 
-  TransitionSystem& system_;
+  const TransitionSystem& system_;
   const ExploreOptions& options_;
+  bool labels_ = false;  // keep each edge's label
+  Successors successors_;
   std::unique_ptr<ExploredGraph> graph_;
   std::vector<std::uint32_t> words_;
   std::vector<std::byte> packed_;
@@ -125,6 +156,7 @@ class Explorer {
   std::size_t peak_ = 0;
   std::vector<bool> overflowed_word_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> dfs_edges_;
+  std::vector<std::uint32_t> dfs_labels_;  // parallel to dfs_edges_ with labels_
   std::vector<std::uint32_t> dfs_stack_;
 };
 
@@ -267,15 +299,15 @@ ExploreResult Explorer::run() {
       continue;
     }
     g.unpack(s, words_);
-    const auto status = system_.expand(words_);
+    const auto status = system_.successors(words_, successors_);
     StateKind kind = StateKind::running;
     if (status == model::StepStatus::halted) kind = StateKind::halted;
     if (status == model::StepStatus::error) kind = StateKind::error;
-    const std::size_t n = status == model::StepStatus::finished ? system_.successor_count() : 0;
+    const std::size_t n = status == model::StepStatus::finished ? successors_.size() : 0;
     for (std::size_t i = 0; i < n; ++i) {
       ++transitions_;
       std::uint32_t t = 0;
-      if (!add(system_.successor(i), s, depth + 1, t)) {
+      if (!add(successors_.state(i), s, depth + 1, t)) {
         kind = StateKind::partial;
         if (limit_ != Limit::none && limit_ != Limit::depth) {
           stopped = true;
@@ -288,6 +320,10 @@ ExploreResult Explorer::run() {
           g.targets_.push_back(t);
         } else {
           dfs_edges_.emplace_back(s, t);
+        }
+        if (labels_) {
+          const auto label = g.labels_.intern(successors_.label(i), successors_.probability(i));
+          (bfs ? g.edge_labels_ : dfs_labels_).push_back(label);
         }
       }
     }
@@ -304,21 +340,38 @@ ExploreResult Explorer::run() {
   if (options_.keep_edges) {
     try {
       if (bfs) {
+        if (labels_ && g.edge_labels_.size() != g.targets_.size()) {
+          // out of memory between an edge and its label: no labels
+          std::vector<std::uint32_t>().swap(g.edge_labels_);
+          g.keep_labels_ = false;
+        }
         g.offsets_.resize(std::size_t{g.size()} + 1, g.targets_.size());
       } else {
+        if (labels_ && dfs_labels_.size() != dfs_edges_.size()) {
+          labels_ = false;  // out of memory between an edge and its label: no labels
+          g.keep_labels_ = false;
+        }
         g.offsets_.assign(std::size_t{g.size()} + 1, 0);
         for (const auto& e : dfs_edges_) ++g.offsets_[e.first + 1];
         for (std::uint32_t i = 0; i < g.size(); ++i) g.offsets_[i + 1] += g.offsets_[i];
         g.targets_.resize(dfs_edges_.size());
+        if (labels_) g.edge_labels_.resize(dfs_edges_.size());
         std::vector<std::uint64_t> at(g.offsets_.begin(), g.offsets_.end() - 1);
-        for (const auto& e : dfs_edges_) g.targets_[at[e.first]++] = e.second;
+        for (std::size_t e = 0; e < dfs_edges_.size(); ++e) {
+          const auto slot = at[dfs_edges_[e].first]++;
+          g.targets_[slot] = dfs_edges_[e].second;
+          if (labels_) g.edge_labels_[slot] = dfs_labels_[e];
+        }
         std::vector<std::pair<std::uint32_t, std::uint32_t>>().swap(dfs_edges_);
+        std::vector<std::uint32_t>().swap(dfs_labels_);
       }
     } catch (const std::bad_alloc&) {
       // no room for the transition relation: the properties that need it
       // are inconclusive
       std::vector<std::uint64_t>().swap(g.offsets_);
       std::vector<std::uint32_t>().swap(g.targets_);
+      std::vector<std::uint32_t>().swap(g.edge_labels_);
+      g.keep_labels_ = false;
       limit_ = Limit::memory;
     }
   }
@@ -340,7 +393,7 @@ ExploreResult Explorer::run() {
   return std::move(result_);
 }
 
-ExploreResult explore(TransitionSystem& system, const ExploreOptions& options) {
+ExploreResult explore(const TransitionSystem& system, const ExploreOptions& options) {
   Explorer explorer(system, options);
   return explorer.run();
 }

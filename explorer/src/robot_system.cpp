@@ -1,6 +1,7 @@
 #include "xpmc/explorer/robot_system.hpp"
 
 #include <array>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -114,10 +115,50 @@ RobotSystem::RobotSystem(const kilobot::Controller& controller, const kilobot::P
   probe_ = std::make_unique<kilobot::RobotLoop>(controller, profile, mode, scenario, again);
 }
 
+RobotSystem::RobotSystem(const kilobot::RobotLoop& loop)
+    : loop_(loop), probe_(std::make_unique<kilobot::RobotLoop>(loop)) {
+  if (!loop_.is_fsm()) colony_ = std::make_unique<ColonySystem>(loop_.model(), loop_.mode(), injections_of(loop_));
+}
+
 void RobotSystem::add_arriving(model::ObjectId object) {
   loop_.add_arriving(object);
   probe_->add_arriving(object);
   if (colony_) colony_ = std::make_unique<ColonySystem>(loop_.model(), colony_->mode(), injections_of(loop_));
+}
+
+namespace {
+// A robot's loop of the caller's own: the loop keeps its successors.
+struct LoopSpace final : Workspace {
+  explicit LoopSpace(const kilobot::RobotLoop& loop) : loop(loop) {}
+  kilobot::RobotLoop loop;
+};
+}  // namespace
+
+model::StepStatus RobotSystem::successors(std::span<const std::uint32_t> state, Successors& out) const {
+  auto& loop = out.workspace<LoopSpace>(this, [&] { return std::make_unique<LoopSpace>(loop_); }).loop;
+  out.clear(loop.word_count());
+  const auto status = loop.expand(state);
+  if (status != model::StepStatus::finished) return status;
+  for (std::size_t k = 0; k < loop.successor_count(); ++k) {
+    if (out.labels) kilobot::append_label(loop.successor_record(k), out.label_words());
+    out.add(loop.successor(k), 0);
+  }
+  return status;
+}
+
+kilobot::TickRecord RobotSystem::tick_record(std::span<const std::uint32_t> label) const {
+  std::size_t at = 0;
+  auto record = kilobot::read_tick_label(label, at);
+  if (at != label.size()) throw std::invalid_argument("a tick label has words past its end");
+  return record;
+}
+
+std::string RobotSystem::label_text(std::span<const std::uint32_t> label) const {
+  const auto record = tick_record(label);
+  std::string out;
+  for (auto o : record.input.received) out += (out.empty() ? "in " : " ") + loop_.object_names()[o];
+  for (const auto& answer : record.input.answers) out += (out.empty() ? "" : ", ") + loop_.object_names()[answer.second];
+  return out;
 }
 
 std::vector<WordDomain> RobotSystem::domains() const {

@@ -1,12 +1,15 @@
 #include "xpmc/fsm_export/controller_lts.hpp"
 
 #include <algorithm>
-#include <deque>
+#include <limits>
 #include <unordered_map>
 
 #include <fmt/format.h>
 
+#include "xpmc/explorer/explore.hpp"
+#include "xpmc/explorer/robot_system.hpp"
 #include "xpmc/fsm_export/equivalence.hpp"
+#include "xpmc/model/heap.hpp"
 
 namespace xpmc::fsm_export {
 
@@ -58,36 +61,78 @@ std::string input_label(const kilobot::RobotLoop& loop, const kilobot::TickInput
   return fmt::format("in({})", fmt::join(received, ","));
 }
 
-ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe, std::size_t max_states,
+namespace {
+
+// The explorer's limits from a comparison's budget: the time and memory it
+// has left, its interrupt and its progress line.
+explorer::ExploreOptions explore_options(std::size_t max_states, Budget* budget, std::string_view phase) {
+  explorer::ExploreOptions eo;
+  eo.keep_edges = true;
+  eo.keep_labels = true;
+  if (max_states < std::numeric_limits<std::uint32_t>::max()) eo.max_states = max_states;
+  if (budget == nullptr) return eo;
+  const BudgetLimits& limits = budget->limits();
+  if (limits.time_limit > 0) eo.time_limit = std::max(1e-9, limits.time_limit - budget->seconds());
+  if (limits.max_memory != 0) {
+    // as Budget::check: the process's heap less a sixteenth kept for the
+    // report, else the comparison's own structures beside what it retains
+    eo.max_memory = model::heap::counting()
+                        ? limits.max_memory - limits.max_memory / 16
+                        : limits.max_memory - std::min(limits.max_memory - 1, budget->retained());
+  }
+  eo.interrupt = limits.interrupt;
+  if (limits.progress) {
+    eo.progress_interval = limits.progress_interval;
+    eo.progress = [budget, phase, &limits](const explorer::Progress& p) {
+      limits.progress(DiffProgress{phase, p.states, budget->seconds(), p.memory_bytes});
+    };
+  }
+  return eo;
+}
+
+// Why an exploration is not the whole loop, in the budget's words.
+std::string limit_text(const explorer::ExploreResult& r, const explorer::ExploreOptions& eo, Budget* budget,
+                       std::string_view phase, std::size_t max_states, const explorer::TransitionSystem& system) {
+  using explorer::Limit;
+  switch (r.limit) {
+    case Limit::states: return fmt::format("more than {} robot states", max_states);
+    case Limit::memory:
+      return fmt::format("the memory limit ({} bytes) was reached while {}, with {} bytes in use",
+                         budget ? budget->limits().max_memory : eo.max_memory, phase,
+                         model::heap::counting() ? model::heap::live() : r.statistics.memory_bytes);
+    case Limit::time:
+      return fmt::format("the time limit ({} s) was reached while {}", budget ? budget->limits().time_limit : 0.0,
+                         phase);
+    case Limit::interrupted: return fmt::format("interrupted while {}", phase);
+    case Limit::depth:
+    case Limit::none: break;
+  }
+  if (r.internal_error) return fmt::format("internal error: a state outside its domain while {}", phase);
+  if (!r.overflows.empty()) {
+    return fmt::format("{} passed the count bound {} while {}", system.word_text(r.overflows.front().word),
+                       eo.count_bound, phase);
+  }
+  return {};
+}
+
+}  // namespace
+
+ControllerLts controller_lts(const kilobot::RobotLoop& loop, const Observe& observe, std::size_t max_states,
                              Budget* budget, std::string_view phase) {
   ControllerLts out;
-  // The bytes of what the exploration holds: per robot state its words
-  // twice (the list and the index) with the vectors' and the hash node's
-  // overhead; per tick its record and labels.
-  std::size_t bytes = 0;
-  const std::size_t state_bytes = 2 * (loop.initial().size() * sizeof(std::uint32_t) + sizeof(std::vector<std::uint32_t>)) +
-                                  4 * sizeof(void*);
+  const explorer::RobotSystem system(loop);
+  const auto eo = explore_options(max_states, budget, phase);
+  const explorer::ExploreResult result = explorer::explore(system, eo);
+  const explorer::ExploredGraph& graph = *result.graph;
+  if (!result.complete() || !graph.has_labels()) {
+    out.complete = false;
+    out.limit = limit_text(result, eo, budget, phase, max_states, system);
+    if (out.limit->empty()) out.limit = fmt::format("no room for the transitions' labels while {}", phase);
+  }
+  for (std::uint32_t s = 0; s < graph.size(); ++s) out.robot_states.push_back(graph.words(s));
   LtsBuilder builder;
-  std::unordered_map<std::vector<std::uint32_t>, std::uint32_t, kilobot::StateWordsHash> index;
-  std::deque<std::uint32_t> queue;
-  auto robot_state = [&](std::vector<std::uint32_t> w) -> std::optional<std::uint32_t> {
-    auto it = index.find(w);
-    if (it != index.end()) return it->second;
-    if (out.robot_states.size() >= max_states) {
-      if (out.complete) out.limit = fmt::format("more than {} robot states", max_states);
-      out.complete = false;
-      return std::nullopt;
-    }
-    bytes += state_bytes;
-    const auto id = static_cast<std::uint32_t>(out.robot_states.size());
-    index.emplace(w, id);
-    out.robot_states.push_back(std::move(w));
-    queue.push_back(id);
-    return id;
-  };
-  robot_state(loop.initial());
   // LTS states: robot states get ids as they are found; intermediate states
-  // are numbered after all of them, once the exploration is over.
+  // are numbered after all of them.
   struct Pending {
     std::uint32_t from;
     std::string input;
@@ -96,36 +141,24 @@ ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe, s
   };
   std::vector<Pending> ticks;
   std::vector<std::pair<std::uint32_t, std::string>> stuck;  // halted or error states
-  while (!queue.empty()) {
-    if (budget != nullptr) {
-      try {
-        budget->check(phase, out.robot_states.size(), bytes);
-      } catch (const LimitExceeded& limit) {
-        out.complete = false;
-        out.limit = limit.what();
-        break;
+  if (graph.has_labels()) {
+    for (std::uint32_t s = 0; s < graph.size(); ++s) {
+      if (graph.kind(s) == explorer::StateKind::halted || graph.kind(s) == explorer::StateKind::error) {
+        stuck.emplace_back(s, graph.kind(s) == explorer::StateKind::halted ? "halted" : "error");
+        continue;
       }
-    }
-    const std::uint32_t s = queue.front();
-    queue.pop_front();
-    const std::vector<std::uint32_t> state = out.robot_states[s];
-    const auto status = loop.expand(state);
-    if (status != model::StepStatus::finished) {
-      stuck.emplace_back(s, status == model::StepStatus::halted ? "halted" : "error");
-      continue;
-    }
-    for (std::size_t i = 0; i < loop.successor_count(); ++i) {
-      const auto succ = loop.successor(i);
-      std::vector<std::uint32_t> next(succ.begin(), succ.end());
-      const std::string input = input_label(loop, loop.successor_record(i).input);
-      std::optional<std::string> output;
-      if (!same_observation(loop, state, next, observe)) output = observation_label(loop, next, observe);
-      if (loop.error_state(next) && !output) output = observation_label(loop, next, observe);
-      const auto t = robot_state(std::move(next));
-      if (!t) continue;
-      ++out.ticks;
-      bytes += sizeof(Pending) + input.capacity() + (output ? output->capacity() : 0);
-      ticks.push_back({s, input, std::move(output), *t});
+      const auto& state = out.robot_states[s];
+      const auto targets = graph.successors(s);
+      const auto labels = graph.edge_labels(s);
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        const auto& next = out.robot_states[targets[i]];
+        const std::string input = input_label(loop, system.tick_record(graph.labels().words(labels[i])).input);
+        std::optional<std::string> output;
+        if (!same_observation(loop, state, next, observe)) output = observation_label(loop, next, observe);
+        if (loop.error_state(next) && !output) output = observation_label(loop, next, observe);
+        ++out.ticks;
+        ticks.push_back({s, input, std::move(output), targets[i]});
+      }
     }
   }
   const auto robots = static_cast<std::uint32_t>(out.robot_states.size());

@@ -793,3 +793,49 @@ std::string RobotLoop::state_text(std::span<const std::uint32_t> state) const {
 }
 
 }  // namespace xpmc::kilobot
+
+namespace xpmc::kilobot {
+
+namespace {
+std::uint32_t read_word(std::span<const std::uint32_t> words, std::size_t& at) {
+  if (at >= words.size()) throw std::invalid_argument("a tick label ends early");
+  return words[at++];
+}
+}  // namespace
+
+void append_label(const TickRecord& record, std::vector<std::uint32_t>& out) {
+  out.push_back(static_cast<std::uint32_t>(record.input.received.size()));
+  out.insert(out.end(), record.input.received.begin(), record.input.received.end());
+  out.push_back(static_cast<std::uint32_t>(record.input.answers.size()));
+  for (const auto& [agent, object] : record.input.answers) out.insert(out.end(), {agent, object});
+  out.push_back(record.fsm_transition ? *record.fsm_transition + 1 : 0);
+  out.push_back(record.fsm_last_message ? *record.fsm_last_message + 1 : 0);
+  out.push_back(static_cast<std::uint32_t>(record.choice.size()));
+  model::append_label(record.status, record.choice, record.error, out);
+}
+
+TickRecord read_tick_label(std::span<const std::uint32_t> words, std::size_t& at) {
+  TickRecord r;
+  const std::uint32_t received = read_word(words, at);
+  if (received > words.size() - at) throw std::invalid_argument("a tick label's messages");
+  r.input.received.assign(words.begin() + static_cast<std::ptrdiff_t>(at),
+                          words.begin() + static_cast<std::ptrdiff_t>(at + received));
+  at += received;
+  const std::uint32_t answers = read_word(words, at);
+  if (answers > (words.size() - at) / 2) throw std::invalid_argument("a tick label's answers");
+  for (std::uint32_t i = 0; i < answers; ++i) {
+    const std::uint32_t agent = read_word(words, at);
+    r.input.answers.emplace_back(agent, read_word(words, at));
+  }
+  if (const std::uint32_t t = read_word(words, at); t != 0) r.fsm_transition = t - 1;
+  if (const std::uint32_t m = read_word(words, at); m != 0) r.fsm_last_message = m - 1;
+  const std::uint32_t agents = read_word(words, at);
+  if (agents > words.size() - at) throw std::invalid_argument("a tick label's choices");
+  auto step = model::read_step_label(words, at, agents);
+  r.status = step.status;
+  r.choice = std::move(step.choice);
+  r.error = step.error;
+  return r;
+}
+
+}  // namespace xpmc::kilobot

@@ -1,6 +1,7 @@
 #include "xpmc/kilobot_abstraction/swarm.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 #include <unordered_set>
 
 #include <fmt/format.h>
@@ -276,6 +277,49 @@ std::string SwarmLoop::state_text(std::span<const std::uint32_t> state) const {
   }
   if (!down.empty()) out += "\nlinks down:" + down;
   return out;
+}
+
+}  // namespace xpmc::kilobot
+
+namespace xpmc::kilobot {
+
+void append_label(const SwarmRecord& record, std::vector<std::uint32_t>& out) {
+  out.push_back(static_cast<std::uint32_t>(record.ticks.size()));
+  for (const TickRecord& tick : record.ticks) append_label(tick, out);
+  out.push_back(static_cast<std::uint32_t>(record.heard.size()));
+  out.insert(out.end(), record.heard.begin(), record.heard.end());
+}
+
+SwarmRecord read_swarm_label(std::span<const std::uint32_t> words, std::size_t& at) {
+  auto next = [&] {
+    if (at >= words.size()) throw std::invalid_argument("a swarm label ends early");
+    return words[at++];
+  };
+  SwarmRecord r;
+  const std::uint32_t ticks = next();
+  if (ticks > words.size() - at) throw std::invalid_argument("a swarm label's ticks");
+  for (std::uint32_t i = 0; i < ticks; ++i) r.ticks.push_back(read_tick_label(words, at));
+  const std::uint32_t heard = next();
+  if (heard > words.size() - at) throw std::invalid_argument("a swarm label's links");
+  for (std::uint32_t i = 0; i < heard; ++i) r.heard.push_back(next());
+  return r;
+}
+
+}  // namespace xpmc::kilobot
+
+namespace xpmc::kilobot {
+
+SwarmLoop::SwarmLoop(const SwarmLoop& other)
+    : scenario_(other.scenario_),
+      follower_of_(other.follower_of_),
+      robot_of_(other.robot_of_),
+      offsets_(other.offsets_),
+      up_word_(other.up_word_),
+      last_word_(other.last_word_),
+      leader_objects_(other.leader_objects_),
+      delivery_(other.delivery_),
+      words_(other.words_) {
+  for (const auto& loop : other.loops_) loops_.push_back(std::make_unique<RobotLoop>(*loop));
 }
 
 }  // namespace xpmc::kilobot

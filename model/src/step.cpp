@@ -1,6 +1,7 @@
 #include "xpmc/model/step.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace xpmc::model {
 
@@ -11,6 +12,47 @@ std::string_view to_string(StepStatus status) noexcept {
     case StepStatus::error: return "error";
   }
   return "?";
+}
+
+void append_label(StepStatus status, std::span<const AgentChoice> choice, const StepError& error,
+                  std::vector<std::uint32_t>& out) {
+  out.push_back(static_cast<std::uint32_t>(status));
+  for (const AgentChoice& c : choice) {
+    out.push_back(static_cast<std::uint32_t>(c.program + 1));
+    out.push_back(static_cast<std::uint32_t>(c.alternatives));
+    out.push_back(static_cast<std::uint32_t>(c.alternatives >> 32));
+  }
+  if (status == StepStatus::error) {
+    out.insert(out.end(), {error.agent, error.program, error.rule, error.object, error.env,
+                           error.in_agent ? 1u : 0u});
+  }
+}
+
+StepLabel read_step_label(std::span<const std::uint32_t> words, std::size_t& at, std::size_t agents) {
+  auto next = [&] {
+    if (at >= words.size()) throw std::invalid_argument("a step label ends early");
+    return words[at++];
+  };
+  StepLabel label;
+  const std::uint32_t status = next();
+  if (status > static_cast<std::uint32_t>(StepStatus::error)) throw std::invalid_argument("a step label's status");
+  label.status = static_cast<StepStatus>(status);
+  label.choice.resize(agents);
+  for (AgentChoice& c : label.choice) {
+    c.program = static_cast<std::int32_t>(next()) - 1;
+    const std::uint64_t low = next();
+    c.alternatives = low | (std::uint64_t{next()} << 32);
+  }
+  if (label.status == StepStatus::error) {
+    StepError& e = label.error;
+    e.agent = next();
+    e.program = next();
+    e.rule = next();
+    e.object = next();
+    e.env = next();
+    e.in_agent = next() != 0;
+  }
+  return label;
 }
 
 std::uint64_t Random::below(std::uint64_t bound) {

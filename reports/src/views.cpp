@@ -280,17 +280,17 @@ StatesDrawing states_view(const explorer::ExploredGraph& g, const StateLabels& l
       d.add_node(fmt::format("s{}", s), label, std::move(a));
     }
     for (std::uint32_t s = 0; s < n; ++s) {
-      std::map<std::uint32_t, std::string> edge_label;
-      if (labels.edges) {
-        for (const auto& [to, text] : labels.edges(g.words(s))) {
-          const auto t = g.find(to);
-          if (t != explorer::StateStore::kNone && !edge_label.count(t)) edge_label[t] = text;
-        }
-      }
-      for (auto t : g.successors(s)) {
+      const auto targets = g.successors(s);
+      for (std::size_t i = 0; i < targets.size(); ++i) {
+        const auto t = targets[i];
         Attributes a;
         if (path_edges.count({s, t})) highlight(a, kHighlightEdge);
-        d.add_edge(s, t, edge_label.count(t) ? edge_label[t] : std::string(), std::move(a));
+        std::string text;
+        if (labels.edge && g.has_labels()) {
+          const auto label = g.edge_labels(s)[i];
+          text = labels.edge(g.labels().words(label), g.labels().probability(label));
+        }
+        d.add_edge(s, t, text, std::move(a));
       }
     }
     return out;

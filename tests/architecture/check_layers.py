@@ -24,7 +24,7 @@ ALLOWED = {
     "kilobot_abstraction": {"model"},
     "explorer": {"model", "kilobot_abstraction"},
     "smt": {"model", "kilobot_abstraction", "explorer"},
-    "fsm_export": {"model", "kilobot_abstraction"},
+    "fsm_export": {"model", "kilobot_abstraction", "explorer"},
     "reports": {"model", "kilobot_abstraction", "explorer", "fsm_export"},
     "cli": {"model", "kilobot_abstraction", "explorer", "smt", "fsm_export", "reports"},
 }

@@ -115,10 +115,13 @@ TEST(Hardening, Item13_RenderStopsAtItsLimitsAndWritesNothing) {
 
 // diff: the comparison's phases stop at the process's limit.
 TEST(Hardening, Item13_DiffStopsAtTheProcessLimit) {
-  const BinaryRun r = xpmc_binary({"diff", in_examples("segregation.lulu"), "fsm:segregation", "--max-memory", "3M",
-                                   "--no-progress", "--json"});
+  // the loops' exploration (explorer::explore: A's loop needs about 1.2 MiB of heap, B's more)
+  const BinaryRun r = xpmc_binary({"diff", in_examples("segregation.lulu"), "fsm:segregation", "--max-memory",
+                                   "1500K", "--no-progress", "--json"});
   EXPECT_EQ(r.code, cli::kExitInconclusive) << r.err << r.out;
   EXPECT_FALSE(contains(r.out, "\"equivalent\"")) << r.out;
+  EXPECT_TRUE(contains(r.out, "loop was not explored to the end: the memory limit (1536000 bytes) was reached while "
+                              "exploring")) << r.out;
 }
 
 }  // namespace

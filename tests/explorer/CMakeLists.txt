@@ -9,6 +9,7 @@ xpmc_test(explorer_test
     robot_system_test.cpp
     segregation_test.cpp
     swarm_system_test.cpp
+    trace_test.cpp
   LIBS xpmc::explorer)
 # compiled on its own in unity builds (XPMC_UNITY): helpers whose names other test files use too
 set_source_files_properties(swarm_system_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -346,17 +346,16 @@ namespace {
 // allocation deep inside a step would.
 class StarvedSystem final : public ex::TransitionSystem {
  public:
-  StarvedSystem(ex::TransitionSystem& inner, int budget) : inner_(inner), budget_(budget) {}
+  StarvedSystem(const ex::TransitionSystem& inner, int budget) : inner_(inner), budget_(budget) {}
   std::uint32_t word_count() const override { return inner_.word_count(); }
   std::vector<ex::WordDomain> domains() const override { return inner_.domains(); }
   std::vector<std::vector<std::uint32_t>> initial_states() const override { return inner_.initial_states(); }
-  xpmc::model::StepStatus expand(std::span<const std::uint32_t> state) override {
+  xpmc::model::StepStatus successors(std::span<const std::uint32_t> state, ex::Successors& out) const override {
     if (budget_-- <= 0) throw std::bad_alloc();
-    return inner_.expand(state);
+    return inner_.successors(state, out);
   }
   bool error_state(std::span<const std::uint32_t> state) const override { return inner_.error_state(state); }
-  std::size_t successor_count() const override { return inner_.successor_count(); }
-  std::span<const std::uint32_t> successor(std::size_t i) const override { return inner_.successor(i); }
+  std::string label_text(std::span<const std::uint32_t> label) const override { return inner_.label_text(label); }
   std::string state_text(std::span<const std::uint32_t> state) const override { return inner_.state_text(state); }
   std::string word_text(std::uint32_t word) const override { return inner_.word_text(word); }
   std::unique_ptr<ex::Term> resolve(const ex::Expr& atom, xpmc::model::Diagnostics& d) const override {
@@ -364,8 +363,8 @@ class StarvedSystem final : public ex::TransitionSystem {
   }
 
  private:
-  ex::TransitionSystem& inner_;
-  int budget_;
+  const ex::TransitionSystem& inner_;
+  mutable int budget_;
 };
 
 TEST(Explore, RunningOutOfMemoryEndsTheSearchLikeTheMemoryLimit) {

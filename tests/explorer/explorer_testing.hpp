@@ -45,15 +45,21 @@ class GraphSystem final : public explorer::TransitionSystem {
     for (auto i : initial_) out.push_back({i});
     return out;
   }
-  model::StepStatus expand(std::span<const std::uint32_t> state) override {
-    current_.clear();
+  /// Labels: {from, to}.
+  model::StepStatus successors(std::span<const std::uint32_t> state, explorer::Successors& out) const override {
+    out.clear(1);
     if (errors_.count(state[0])) return model::StepStatus::error;
-    for (auto t : succ_[state[0]]) current_.push_back({t});
-    return current_.empty() ? model::StepStatus::halted : model::StepStatus::finished;
+    for (auto t : succ_[state[0]]) {
+      const std::uint32_t to[] = {t};
+      out.label_words().insert(out.label_words().end(), {state[0], t});
+      out.add(to, 0);
+    }
+    return out.empty() ? model::StepStatus::halted : model::StepStatus::finished;
   }
   bool error_state(std::span<const std::uint32_t> state) const override { return errors_.count(state[0]) != 0; }
-  std::size_t successor_count() const override { return current_.size(); }
-  std::span<const std::uint32_t> successor(std::size_t i) const override { return current_[i]; }
+  std::string label_text(std::span<const std::uint32_t> label) const override {
+    return fmt::format("n{} -> n{}", label[0], label[1]);
+  }
   std::string state_text(std::span<const std::uint32_t> state) const override { return fmt::format("n{}", state[0]); }
   std::string word_text(std::uint32_t) const override { return "the node"; }
 
@@ -83,7 +89,6 @@ class GraphSystem final : public explorer::TransitionSystem {
   std::vector<std::set<std::string>> labels_;
   std::set<std::uint32_t> errors_;
   std::vector<std::uint32_t> initial_;
-  std::vector<std::vector<std::uint32_t>> current_;
 };
 
 /// A colony whose environment grows: AG_1 turns e into x, then swaps x out
@@ -135,7 +140,7 @@ struct Checked {
   explorer::ExploreResult result;
   std::vector<explorer::PropertyResult> verdicts;
 };
-inline Checked check(explorer::TransitionSystem& system, const ParsedProperties& props,
+inline Checked check(const explorer::TransitionSystem& system, const ParsedProperties& props,
                      explorer::ExploreOptions options = {}) {
   model::Diagnostics d;
   auto checker = explorer::PropertyChecker::bind(props.properties, system, d);

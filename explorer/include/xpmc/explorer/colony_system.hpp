@@ -41,18 +41,19 @@ class ColonySystem final : public TransitionSystem {
   ColonySystem(const model::CompiledModel& model, model::Mode mode, Injections injections = {});
 
   const model::CompiledModel& model() const noexcept { return model_; }
-  model::Mode mode() const noexcept { return stepper_.mode(); }
-  model::Stepper& stepper() noexcept { return stepper_; }
+  model::Mode mode() const noexcept { return mode_; }
 
   std::uint32_t word_count() const override { return model_.word_count(); }
   std::vector<WordDomain> domains() const override;
   std::vector<std::vector<std::uint32_t>> initial_states() const override;
-  model::StepStatus expand(std::span<const std::uint32_t> state) override;
+  /// Labels: model::append_label (the status, every agent's choice, where an error step failed).
+  model::StepStatus successors(std::span<const std::uint32_t> state, Successors& out) const override;
   bool error_state(std::span<const std::uint32_t> state) const override {
     return state[model_.status_word()] == static_cast<std::uint32_t>(model::RunStatus::error);
   }
-  std::size_t successor_count() const override { return stepper_.successors().size(); }
-  std::span<const std::uint32_t> successor(std::size_t i) const override { return stepper_.successors()[i].words; }
+  std::string label_text(std::span<const std::uint32_t> label) const override;
+  /// A label of successors() read back.
+  model::StepLabel step_label(std::span<const std::uint32_t> label) const;
   std::string state_text(std::span<const std::uint32_t> state) const override;
   std::string word_text(std::uint32_t word) const override;
   std::unique_ptr<Term> resolve(const Expr& atom, model::Diagnostics& diagnostics) const override;
@@ -70,9 +71,8 @@ class ColonySystem final : public TransitionSystem {
   void analyse();
 
   const model::CompiledModel& model_;
-  model::Stepper stepper_;
+  model::Mode mode_;
   Injections injections_;
-  model::Configuration scratch_;
   std::vector<std::vector<bool>> agent_objects_;  // per agent, per object
   std::vector<std::vector<bool>> env_objects_;    // per environment, per object
   std::vector<bool> env_unbounded_;

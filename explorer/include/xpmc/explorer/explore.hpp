@@ -10,6 +10,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "xpmc/explorer/state_store.hpp"
@@ -40,6 +41,7 @@ struct ExploreOptions {
   double time_limit = 0;           // seconds; 0: no limit
   std::uint32_t count_bound = 255; // the largest value an unbounded count may take
   bool keep_edges = true;          // the transition relation (CTL and latency need it)
+  bool keep_labels = false;        // with keep_edges: each transition's label (ExploredGraph::edge_labels)
   const std::atomic<bool>* interrupt = nullptr;  // set from elsewhere to stop the search
   // With max_memory: the bytes the work after the search will need on a
   // graph of that many states and transitions (PropertyChecker::
@@ -84,6 +86,25 @@ struct Statistics {
   }
 };
 
+/// The distinct labels of a graph's transitions (with their
+/// probabilities), each stored once and named by its index.
+class LabelTable {
+ public:
+  std::uint32_t intern(std::span<const std::uint32_t> words, double probability);
+  std::span<const std::uint32_t> words(std::uint32_t id) const noexcept {
+    return {words_.data() + starts_[id], starts_[id + 1] - starts_[id]};
+  }
+  double probability(std::uint32_t id) const noexcept { return probabilities_[id]; }
+  std::uint32_t size() const noexcept { return static_cast<std::uint32_t>(probabilities_.size()); }
+  std::size_t memory_bytes() const noexcept;
+
+ private:
+  std::vector<std::uint32_t> words_;
+  std::vector<std::size_t> starts_{0};
+  std::vector<double> probabilities_;
+  std::unordered_multimap<std::uint64_t, std::uint32_t> index_;  // by a hash of words and probability
+};
+
 /// The explored graph. States are numbered in the order found; with BFS
 /// that order never decreases in depth.
 class ExploredGraph {
@@ -111,6 +132,13 @@ class ExploredGraph {
   std::span<const std::uint32_t> successors(std::uint32_t s) const noexcept {
     return {targets_.data() + offsets_[s], targets_.data() + offsets_[s + 1]};
   }
+  /// With ExploreOptions::keep_labels: the label of each of successors(s), in
+  /// the same order, as an index into labels(); empty otherwise.
+  bool has_labels() const noexcept { return keep_labels_ && has_edges(); }
+  std::span<const std::uint32_t> edge_labels(std::uint32_t s) const noexcept {
+    return {edge_labels_.data() + offsets_[s], edge_labels_.data() + offsets_[s + 1]};
+  }
+  const LabelTable& labels() const noexcept { return labels_; }
   /// Predecessors (computed on first use).
   std::span<const std::uint32_t> predecessors(std::uint32_t s) const;
 
@@ -128,6 +156,9 @@ class ExploredGraph {
   std::vector<std::uint32_t> initial_;
   std::vector<std::uint64_t> offsets_;   // CSR, size() + 1 entries when edges are kept
   std::vector<std::uint32_t> targets_;
+  std::vector<std::uint32_t> edge_labels_;  // parallel to targets_ with keep_labels
+  bool keep_labels_ = false;
+  LabelTable labels_;
   mutable std::vector<std::uint64_t> reverse_offsets_;
   mutable std::vector<std::uint32_t> reverse_sources_;
 };
@@ -145,6 +176,6 @@ struct ExploreResult {
 };
 
 /// Explores `system` from its initial states. Exceptions only for bugs.
-ExploreResult explore(TransitionSystem& system, const ExploreOptions& options);
+ExploreResult explore(const TransitionSystem& system, const ExploreOptions& options);
 
 }  // namespace xpmc::explorer

@@ -24,16 +24,18 @@ class SwarmSystem final : public TransitionSystem {
   SwarmSystem(std::vector<kilobot::Controller> controllers, const kilobot::Profile& profile, model::Mode mode,
               const kilobot::Scenario& scenario, model::Diagnostics& diagnostics);
 
-  kilobot::SwarmLoop& swarm() noexcept { return swarm_; }
   const kilobot::SwarmLoop& swarm() const noexcept { return swarm_; }
 
   std::uint32_t word_count() const override { return swarm_.word_count(); }
   std::vector<WordDomain> domains() const override;
   std::vector<std::vector<std::uint32_t>> initial_states() const override { return {swarm_.initial()}; }
-  model::StepStatus expand(std::span<const std::uint32_t> state) override { return swarm_.expand(state); }
+  /// Labels: kilobot::append_label of the swarm's record (every follower's tick, the links heard).
+  model::StepStatus successors(std::span<const std::uint32_t> state, Successors& out) const override;
   bool error_state(std::span<const std::uint32_t> state) const override { return swarm_.error_state(state); }
-  std::size_t successor_count() const override { return swarm_.successor_count(); }
-  std::span<const std::uint32_t> successor(std::size_t i) const override { return swarm_.successor(i); }
+  /// Every follower's inputs, "robot R: in X" each.
+  std::string label_text(std::span<const std::uint32_t> label) const override;
+  /// A label of successors() read back.
+  kilobot::SwarmRecord swarm_record(std::span<const std::uint32_t> label) const;
   std::string state_text(std::span<const std::uint32_t> state) const override;
   std::string word_text(std::uint32_t word) const override;
   std::unique_ptr<Term> resolve(const Expr& atom, model::Diagnostics& diagnostics) const override;

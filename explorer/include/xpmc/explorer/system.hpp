@@ -49,6 +49,73 @@ class Term {
   virtual std::vector<std::string> symbols() const { return {}; }
 };
 
+/// What a system keeps between calls of successors(): its scratch space,
+/// one per caller (a search, a trace builder, later a thread), made by the
+/// system on a caller's first call.
+class Workspace {
+ public:
+  virtual ~Workspace() = default;
+  const void* owner = nullptr;  // the system that made it
+};
+
+/// The successors of one state, as TransitionSystem::successors() writes
+/// them: each a state, the label of the transition (words whose meaning
+/// the system gives: the choices a colony's agents made, a robot's inputs
+/// and its colony's step, every follower's tick) and its probability. The
+/// caller owns the buffer and reuses it; what it holds stays valid until the
+/// next call with it.
+class Successors {
+ public:
+  /// Whether the caller wants labels; a system may skip writing them when not.
+  bool labels = true;
+
+  std::size_t size() const noexcept { return probabilities_.size(); }
+  bool empty() const noexcept { return probabilities_.empty(); }
+  std::span<const std::uint32_t> state(std::size_t i) const noexcept {
+    return {states_.data() + i * width_, width_};
+  }
+  std::span<const std::uint32_t> label(std::size_t i) const noexcept {
+    return {labels_.data() + label_starts_[i], label_starts_[i + 1] - label_starts_[i]};
+  }
+  double probability(std::size_t i) const noexcept { return probabilities_[i]; }
+
+  /// For systems: starts a state's successors, each `width` words.
+  void clear(std::size_t width) {
+    width_ = width;
+    states_.clear();
+    labels_.clear();
+    label_starts_.assign(1, 0);
+    probabilities_.clear();
+  }
+  /// Adds one successor; its label is what was appended to label_words()
+  /// since the last add.
+  void add(std::span<const std::uint32_t> state, double probability) {
+    states_.insert(states_.end(), state.begin(), state.end());
+    label_starts_.push_back(labels_.size());
+    probabilities_.push_back(probability);
+  }
+  std::vector<std::uint32_t>& label_words() noexcept { return labels_; }
+  /// For systems: the buffer's workspace of type `Space`, made by
+  /// `make()` when it has none of `owner`'s (a buffer used with another
+  /// system before gets a new one).
+  template <class Space, class Make>
+  Space& workspace(const void* owner, Make&& make) {
+    if (!workspace_ || workspace_->owner != owner) {
+      workspace_ = make();
+      workspace_->owner = owner;
+    }
+    return static_cast<Space&>(*workspace_);
+  }
+
+ private:
+  std::size_t width_ = 0;
+  std::vector<std::uint32_t> states_;
+  std::vector<std::uint32_t> labels_;
+  std::vector<std::size_t> label_starts_{0};
+  std::vector<double> probabilities_;
+  std::unique_ptr<Workspace> workspace_;
+};
+
 class TransitionSystem {
  public:
   virtual ~TransitionSystem() = default;
@@ -57,15 +124,18 @@ class TransitionSystem {
   virtual std::vector<WordDomain> domains() const = 0;
   virtual std::vector<std::vector<std::uint32_t>> initial_states() const = 0;
 
-  /// Computes the successors of `state` (finished), or says it has none:
-  /// halted (nothing can act) or error (the state is an error state). The
-  /// successors stay valid until the next call.
-  virtual model::StepStatus expand(std::span<const std::uint32_t> state) = 0;
-  virtual std::size_t successor_count() const = 0;
+  /// Writes the successors of `state` into `out` (status finished, with at
+  /// least one), or says it has none: halted (nothing can act) or error
+  /// (the state is an error state). Successors are distinct states, in the
+  /// system's own order; each keeps the label of the first way to reach it.
+  /// A system is not changed by the call: every caller brings its own buffer
+  /// (and with it its own Workspace).
+  virtual model::StepStatus successors(std::span<const std::uint32_t> state, Successors& out) const = 0;
   /// True for a state that is an error state by what it holds (terminal
-  /// without expansion), as expand() would say.
+  /// without expansion), as successors() would say.
   virtual bool error_state(std::span<const std::uint32_t> state) const = 0;
-  virtual std::span<const std::uint32_t> successor(std::size_t i) const = 0;
+  /// One line saying what a label of successors() means.
+  virtual std::string label_text(std::span<const std::uint32_t> label) const = 0;
 
   /// A stable one-line text of a state, and what a word means
   /// ("count of l_p in env of pi").

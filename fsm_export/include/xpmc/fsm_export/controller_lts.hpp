@@ -57,10 +57,12 @@ struct ControllerLts {
 };
 
 /// Explores the loop breadth-first from its initial state (inputs as its
-/// scenario allows) and builds the LTS. Past `max_states` robot states, or
-/// when `budget` says stop (its phase named by `phase`), the result is
-/// incomplete and says why.
-ControllerLts controller_lts(kilobot::RobotLoop& loop, const Observe& observe,
+/// scenario allows: explorer::explore on the loop's RobotSystem, keeping
+/// each tick's label) and builds the LTS. Past `max_states` robot states,
+/// a count past the explorer's bound, or the time, memory or interrupt of
+/// `budget` (its phase named by `phase`), the result is incomplete and
+/// says why.
+ControllerLts controller_lts(const kilobot::RobotLoop& loop, const Observe& observe,
                              std::size_t max_states = std::numeric_limits<std::size_t>::max(),
                              Budget* budget = nullptr, std::string_view phase = "exploring the loop");
 

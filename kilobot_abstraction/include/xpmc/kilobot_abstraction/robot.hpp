@@ -69,6 +69,16 @@ struct TickRecord {
   std::optional<model::ObjectId> fsm_last_message;
 };
 
+/// A tick record in words (the label of a robot's transition, as the
+/// explorer keeps it): the received objects and the answers, each list
+/// after its length, the FSM's transition and last message plus one (0:
+/// none), then the colony's step (model::append_label, `agents` choices;
+/// none for an FSM).
+void append_label(const TickRecord& record, std::vector<std::uint32_t>& out);
+/// Reads a record written by append_label from `words` at `at`, moving `at`
+/// past it; std::invalid_argument when the words are not one.
+TickRecord read_tick_label(std::span<const std::uint32_t> words, std::size_t& at);
+
 class RobotLoop {
  public:
   /// `model` (a colony or swarm of one colony: the robot's own) must
@@ -89,6 +99,8 @@ class RobotLoop {
             model::Diagnostics& diagnostics);
 
   bool is_fsm() const noexcept { return fsm_ != nullptr; }
+  /// The colony's mode (lulu for an FSM, where it does not matter).
+  model::Mode mode() const noexcept { return stepper_ ? stepper_->mode() : model::Mode::lulu; }
   /// The colony (only when !is_fsm()).
   const model::CompiledModel& model() const noexcept { return *model_; }
   /// The FSM (only when is_fsm()).

@@ -26,6 +26,11 @@ struct SwarmRecord {
   std::vector<std::uint32_t> heard;  // indices into Scenario::links
 };
 
+/// A swarm record in words: the count of followers, each one's tick
+/// (append_label of robot.hpp), then the links heard after their count.
+void append_label(const SwarmRecord& record, std::vector<std::uint32_t>& out);
+SwarmRecord read_swarm_label(std::span<const std::uint32_t> words, std::size_t& at);
+
 class SwarmLoop {
  public:
   /// `models[k]` is follower k's colony (compiled with its own id), and must
@@ -37,6 +42,11 @@ class SwarmLoop {
   /// messages by object name.
   SwarmLoop(std::vector<Controller> controllers, const Profile& profile, model::Mode mode, const Scenario& scenario,
             model::Diagnostics& diagnostics);
+  /// A copy with its own followers' loops (and scratch space), the same
+  /// controllers.
+  SwarmLoop(const SwarmLoop& other);
+  SwarmLoop& operator=(const SwarmLoop&) = delete;
+  SwarmLoop(SwarmLoop&&) noexcept = default;
 
   const Scenario& scenario() const noexcept { return scenario_; }
   std::size_t robot_count() const noexcept { return scenario_.robots.size(); }

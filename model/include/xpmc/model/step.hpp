@@ -58,6 +58,22 @@ struct Successor {
   Configuration configuration() const { return Configuration{{words.begin(), words.end()}}; }
 };
 
+/// What a step did, in words (the label of a transition between two
+/// configurations, as the explorer keeps it): the status, then per agent
+/// its program plus one (0: none) and the two halves of its alternatives,
+/// then, for an error step, where it failed (agent, program, rule, object,
+/// environment, in the agent).
+struct StepLabel {
+  StepStatus status = StepStatus::finished;
+  std::vector<AgentChoice> choice;  // one per agent
+  StepError error;                  // when status == error
+};
+void append_label(StepStatus status, std::span<const AgentChoice> choice, const StepError& error,
+                  std::vector<std::uint32_t>& out);
+/// Reads a label written by append_label from `words` at `at`, moving `at`
+/// past it; std::invalid_argument when the words are not one.
+StepLabel read_step_label(std::span<const std::uint32_t> words, std::size_t& at, std::size_t agents);
+
 /// A seeded source of randomness whose draws are the same on every platform
 /// (std::mt19937_64 and an unbiased bounded draw of its own).
 class Random {

@@ -37,10 +37,9 @@ Drawing fsm_view(const kilobot::Fsm& fsm, const std::string& title);
 struct StateLabels {
   /// A compact label of a state (a few short lines).
   std::function<std::string(std::span<const std::uint32_t>)> state;
-  /// The successors of a state, each with the label of its edge (the tick's
-  /// input, the agents' choices, a probability); empty: edges unlabelled.
-  std::function<std::vector<std::pair<std::vector<std::uint32_t>, std::string>>(std::span<const std::uint32_t>)>
-      edges;
+  /// The text of an edge from its label and probability (the graph's, when
+  /// it keeps labels: ExploreOptions::keep_labels); empty: edges unlabelled.
+  std::function<std::string(std::span<const std::uint32_t> label, double probability)> edge;
 };
 
 struct StatesOptions {
