@@ -122,15 +122,18 @@ void BM_Explore(benchmark::State& state) {
   o.keep_edges = edges;
   o.keep_labels = state.range(1) == 2;
   explorer::Statistics st;
+  std::uint32_t labels = 0;
   for (auto _ : state) {
     const auto result = explorer::explore(system, o);
     st = result.statistics;
+    labels = result.graph->labels().size();
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * st.states));
   state.counters["states"] = static_cast<double>(st.states);
   state.counters["transitions"] = static_cast<double>(st.transitions);
   state.counters["bytes_per_state"] = st.bytes_per_state();
   state.counters["state_bytes"] = st.state_bytes;
+  if (o.keep_labels) state.counters["labels"] = labels;  // distinct (label, probability) pairs
 }
 
 }  // namespace

@@ -129,7 +129,7 @@ class Explorer {
     return g.store_.memory_bytes() + g.kinds_.capacity() + 4 * (g.parents_.capacity() + g.depths_.capacity()) +
            8 * g.offsets_.capacity() + 4 * g.targets_.capacity() + 8 * dfs_edges_.capacity() +
            4 * (dfs_stack_.capacity() + g.level_starts_.capacity()) + 4 * g.edge_labels_.capacity() +
-           4 * dfs_labels_.capacity() + g.labels_.memory_bytes();
+           (labels_ ? 4 * dfs_labels_.capacity() + g.labels_.memory_bytes() : 0);
   }
   double elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
