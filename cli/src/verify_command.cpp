@@ -144,25 +144,6 @@ bool trace_dir_entry(std::string_view entry) {
   });
 }
 
-// A trace the SMT engine found (already replayed through model::Stepper)
-// in the form the explicit engine's traces take.
-Trace from_smt(const smt::Trace& t) {
-  Trace out;
-  out.configurations = t.configurations;
-  for (std::size_t i = 0; i < t.steps.size(); ++i) {
-    TraceStep step;
-    step.status = t.steps[i].status;
-    step.choice = t.steps[i].choice;
-    step.error = t.steps[i].error;
-    step.after = t.configurations[i + 1];
-    out.steps.push_back(std::move(step));
-  }
-  // a path that ends where a count wrapped is a finite one for the model
-  out.terminal_loop = t.terminal && !t.wrapped;
-  if (out.terminal_loop) out.loop_start = t.steps.size();
-  return out;
-}
-
 smt::Theory theory_of(const VerifyOptions& o) { return o.theory == "bv" ? smt::Theory::bitvector : smt::Theory::integer; }
 
 std::string smt_settings(const VerifyOptions& o) {
@@ -550,7 +531,8 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
   for (std::size_t run_index = 0; run_index < runs.size(); ++run_index) {
     Run& run = runs[run_index];
     text_pass = false;
-    ex::TransitionSystem& system = *run.system;
+    const ex::TransitionSystem& system = *run.system;
+    const auto* colony_system = dynamic_cast<const ex::ColonySystem*>(&system);
     ex::RobotSystem* robot_system = run.robot_system;
     ex::SwarmSystem* swarm_system = run.swarm_system;
     const bool robot = run.context.robot;
@@ -645,25 +627,29 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
                           {"solver_calls", smt_totals.solver_calls},
                           {"seconds", smt_totals.seconds}};
   };
-  // A robot's or a swarm's SMT trace as the explorer's (its ticks, its terminal loop).
-  auto loop_trace_of = []<class LoopTrace>(const smt::Trace& t, const auto& ticks) {
-    LoopTrace r;
-    r.states = t.robot_states;
-    r.ticks = ticks;
-    r.terminal_loop = t.terminal && !t.wrapped;  // past a wrap the loop goes on: a finite path
-    if (r.terminal_loop) r.loop_start = ticks.size();
-    return r;
-  };
-  auto robot_of = [&](const smt::Trace& t) { return loop_trace_of.operator()<RobotTrace>(t, t.ticks); };
-  auto swarm_of = [&](const smt::Trace& t) { return loop_trace_of.operator()<SwarmTrace>(t, t.swarm_ticks); };
-  auto smt_trace_json = [&](const smt::Trace& t, const std::string& what) {
+  // A trace of either engine, as JSON and as text.
+  auto trace_document = [&](const ex::Trace& t, const std::string& what) {
     if (swarm_system) {
-      return swarm_trace_json(swarm_of(t), swarm_system->swarm(), runnable, options.file, *mode, *setup, what);
+      return swarm_trace_json(swarm_trace(t, *swarm_system), swarm_system->swarm(), runnable, options.file, *mode,
+                              *setup, what);
     }
     if (robot_system) {
-      return robot_trace_json(robot_of(t), robot_system->loop(), runnable, options.file, *mode, *setup, what);
+      return robot_trace_json(robot_trace(t, *robot_system), robot_system->loop(), runnable, options.file, *mode,
+                              *setup, what);
     }
-    return trace_json(from_smt(t), *runnable, options.file, *mode, what);
+    return trace_json(colony_trace(t, *colony_system), *runnable, options.file, *mode, what);
+  };
+  auto trace_text = [&](const ex::Trace& t, std::ostream& o) {
+    if (swarm_system) {
+      print_swarm_trace(swarm_trace(t, *swarm_system), swarm_system->swarm(), o);
+    } else if (robot_system) {
+      print_robot_trace(robot_trace(t, *robot_system), robot_system->loop(), o);
+    } else {
+      print_trace(colony_trace(t, *colony_system), *runnable->compiled, o);
+    }
+  };
+  auto smt_trace_json = [&](const smt::Trace& t, const std::string& what) {
+    return trace_document(smt::as_trace(t), what);
   };
   // One SMT evidence item of the JSON report, its trace written with --trace-dir.
   auto smt_evidence_json = [&](const smt::Result& r, const ex::Property& p) {
@@ -677,15 +663,7 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
                                    : robot      ? "the robot's loop"
                                    : runnable->compiled->kind() == model::ModelKind::colony ? "the colony"
                                                                                             : "the P swarm";
-  auto smt_trace_text = [&](const smt::Trace& t, std::ostream& o) {
-    if (swarm_system) {
-      print_swarm_trace(swarm_of(t), swarm_system->swarm(), o);
-    } else if (robot_system) {
-      print_robot_trace(robot_of(t), robot_system->loop(), o);
-    } else {
-      print_trace(from_smt(t), *runnable->compiled, o);
-    }
-  };
+  auto smt_trace_text = [&](const smt::Trace& t, std::ostream& o) { trace_text(smt::as_trace(t), o); };
 
   if (options.engine == "smt") {
     if (const int code = run_smt(); code != kExitHolds) return code;
@@ -834,30 +812,9 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
 
   // Findings that are not properties: counts past the bound, and counts
   // past 255 (the firmware's uint8_t).
-  const auto* colony_system = dynamic_cast<const ex::ColonySystem*>(&system);
   // Evidence as a replayable trace and as text, for a colony or a robot.
-  auto evidence_json = [&](const ex::Evidence& e) {
-    const ex::Trace t = ex::trace_of(system, graph, e);
-    if (swarm_system) {
-      return swarm_trace_json(swarm_trace(t, *swarm_system), swarm_system->swarm(), runnable, options.file, *mode,
-                              *setup, e.what);
-    }
-    if (robot_system) {
-      return robot_trace_json(robot_trace(t, *robot_system), robot_system->loop(), runnable, options.file, *mode,
-                              *setup, e.what);
-    }
-    return trace_json(colony_trace(t, *colony_system), *runnable, options.file, *mode, e.what);
-  };
-  auto evidence_text = [&](const ex::Evidence& e, std::ostream& o) {
-    const ex::Trace t = ex::trace_of(system, graph, e);
-    if (swarm_system) {
-      print_swarm_trace(swarm_trace(t, *swarm_system), swarm_system->swarm(), o);
-    } else if (robot_system) {
-      print_robot_trace(robot_trace(t, *robot_system), robot_system->loop(), o);
-    } else {
-      print_trace(colony_trace(t, *colony_system), *runnable->compiled, o);
-    }
-  };
+  auto evidence_json = [&](const ex::Evidence& e) { return trace_document(ex::trace_of(system, graph, e), e.what); };
+  auto evidence_text = [&](const ex::Evidence& e, std::ostream& o) { trace_text(ex::trace_of(system, graph, e), o); };
   auto evidence_steps = [&](const ex::Evidence& e) { return ex::trace_of(system, graph, e).steps(); };
   struct Finding {
     std::string kind, message;

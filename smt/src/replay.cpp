@@ -10,6 +10,35 @@
 
 namespace xpmc::smt {
 
+explorer::Trace as_trace(const Trace& trace) {
+  explorer::Trace out;
+  std::vector<std::uint32_t> label;
+  if (trace.robot_states.empty()) {
+    for (const auto& c : trace.configurations) out.states.push_back(c.words);
+    for (const auto& step : trace.steps) {
+      label.clear();
+      model::append_label(step.status, step.choice, step.error, label);
+      out.labels.push_back(label);
+    }
+  } else {
+    out.states = trace.robot_states;
+    for (const auto& tick : trace.ticks) {
+      label.clear();
+      kilobot::append_label(tick, label);
+      out.labels.push_back(label);
+    }
+    for (const auto& tick : trace.swarm_ticks) {
+      label.clear();
+      kilobot::append_label(tick, label);
+      out.labels.push_back(label);
+    }
+  }
+  out.probabilities.assign(out.labels.size(), 0);
+  out.terminal_loop = trace.terminal && !trace.wrapped;
+  if (out.terminal_loop) out.loop_start = out.labels.size();
+  return out;
+}
+
 namespace detail {
 
 std::string count_past_in_step(const model::CompiledModel& m, std::vector<std::uint32_t> words,

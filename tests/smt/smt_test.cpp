@@ -195,6 +195,27 @@ Verdicts both(const CompiledModel& m, Mode mode, const xt::ParsedProperties& pro
   return v;
 }
 
+// An SMT trace, as the explorer's Trace, is a path of the explorer's
+// system: each state a successor of the one before, each label one the
+// system reads.
+void expect_a_path_of(const ex::TransitionSystem& system, const xpmc::smt::Trace& smt_trace, const std::string& what) {
+  const ex::Trace t = xpmc::smt::as_trace(smt_trace);
+  ASSERT_EQ(t.states.size(), t.steps() + 1) << what;
+  EXPECT_EQ(t.steps(), smt_trace.length()) << what;
+  ex::Successors successors;
+  for (std::size_t i = 0; i < t.steps(); ++i) {
+    EXPECT_NO_THROW((void)system.label_text(t.labels[i])) << what << " step " << i + 1;
+    ASSERT_EQ(system.successors(t.states[i], successors), xpmc::model::StepStatus::finished) << what << " step " << i + 1;
+    bool found = false;
+    for (std::size_t k = 0; k < successors.size() && !found; ++k) {
+      const auto next = successors.state(k);
+      found = std::equal(next.begin(), next.end(), t.states[i + 1].begin(), t.states[i + 1].end());
+    }
+    EXPECT_TRUE(found) << what << ": step " << i + 1 << " is no transition of the explorer's system";
+  }
+  EXPECT_EQ(t.terminal_loop, smt_trace.terminal && !smt_trace.wrapped) << what;
+}
+
 // Same verdict wherever both decide; where only one does, the other must
 // have had a reason (the explorer a limit, BMC a depth short of the
 // counterexample or of the diameter).
@@ -308,7 +329,12 @@ TEST(SmtBmc, VerdictsAgreeWithTheExplorerOnTheCorpusAndTheExamples) {
       xpmc::smt::Options o;
       o.depth = 12;
       const Verdicts v = both(*b->compiled, mode, props, o);
-      expect_agree(v, fmt::format("{} ({})", path.filename().string(), xpmc::model::to_string(mode)), o.depth);
+      const std::string what = fmt::format("{} ({})", path.filename().string(), xpmc::model::to_string(mode));
+      expect_agree(v, what, o.depth);
+      const ex::ColonySystem colony(*b->compiled, mode);
+      for (const auto& res : v.smt.results) {
+        if (res.evidence) expect_a_path_of(colony, *res.evidence, what);
+      }
       // the encoding's steps from the first reachable configurations
       expect_same_steps(*b->compiled, mode, Theory::integer, 6, 0, path.filename().string());
     }
@@ -603,10 +629,11 @@ TEST(SmtRobot, AgreesWithTheExplorerOnTheExamplesAndTheirScenarios) {
       v.explicit_results = explicit_checked.verdicts;
       v.smt = std::move(*report);
       expect_agree(v, fmt::format("{} {} ({})", c.model, c.scenario, xpmc::smt::to_string(theory)), o.depth);
-      // every trace was replayed tick by tick through the loop
+      // every trace was replayed tick by tick through the loop, and is a path of the explorer's system
       for (const auto& res : v.smt.results) {
         if (res.evidence) {
           EXPECT_EQ(res.evidence->ticks.size() + 1, res.evidence->robot_states.size());
+          expect_a_path_of(system, *res.evidence, c.model + " " + c.scenario);
         }
       }
     }
@@ -910,8 +937,9 @@ TEST(SmtSwarm, AgreesWithTheExplorer) {
       std::size_t decided = 0;
       for (const auto& res : v.smt.results) {
         decided += res.verdict != ex::Verdict::inconclusive ? 1 : 0;
-        if (res.evidence) {  // replayed tick by tick through the swarm
+        if (res.evidence) {  // replayed tick by tick through the swarm, and a path of the explorer's system
           EXPECT_EQ(res.evidence->swarm_ticks.size() + 1, res.evidence->robot_states.size());
+          expect_a_path_of(system, *res.evidence, c.what);
         }
       }
       EXPECT_GT(decided, 0u) << c.what;
@@ -1071,8 +1099,9 @@ TEST(SmtFsm, AgreesWithTheExplorer) {
       for (const auto& res : v.smt.results) {
         decided += res.verdict != ex::Verdict::inconclusive ? 1 : 0;
         violated += res.verdict == ex::Verdict::violated ? 1 : 0;
-        if (res.evidence) {  // replayed tick by tick through the loop
+        if (res.evidence) {  // replayed tick by tick through the loop, and a path of the explorer's system
           EXPECT_EQ(res.evidence->ticks.size() + 1, res.evidence->robot_states.size());
+          expect_a_path_of(system, *res.evidence, c.what);
         }
       }
       EXPECT_GT(decided, 0u);

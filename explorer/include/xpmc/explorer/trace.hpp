@@ -18,7 +18,8 @@ namespace xpmc::explorer {
 
 struct Trace {
   std::vector<std::vector<std::uint32_t>> states;  // [0] initial
-  /// labels[i] and probabilities[i]: the step from states[i] to states[i + 1].
+  /// labels[i] and probabilities[i] (0 where the system gives none): the
+  /// step from states[i] to states[i + 1].
   std::vector<std::vector<std::uint32_t>> labels;
   std::vector<double> probabilities;
   /// A lasso: the last state is states[*loop_start] again (the step back is

@@ -20,6 +20,7 @@
 
 #include "xpmc/explorer/check.hpp"
 #include "xpmc/explorer/property.hpp"
+#include "xpmc/explorer/trace.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
 #include "xpmc/kilobot_abstraction/swarm.hpp"
 #include "xpmc/model/compiled.hpp"
@@ -121,6 +122,13 @@ struct Trace {
   bool wrapped = false;
   std::size_t length() const noexcept { return robot_states.empty() ? steps.size() : robot_states.size() - 1; }
 };
+
+/// The trace as the explorer's systems would give it (explorer/trace.hpp):
+/// the configurations' or loop's words, each step's label as
+/// ColonySystem, RobotSystem or SwarmSystem write theirs, and a terminal
+/// end as a terminal loop (not one past a wrap: for the model that path
+/// is a finite prefix). Call it on a replayed trace.
+explorer::Trace as_trace(const Trace& trace);
 
 /// Replays a trace through model::Stepper: every step's choice must be one
 /// the step relation allows and must lead to the next configuration; for a
