@@ -13,6 +13,7 @@
 
 #include "controller_input.hpp"
 #include "exit_codes.hpp"
+#include "option_names.hpp"
 #include "output_file.hpp"
 #include "robot_trace.hpp"
 #include "run_limits.hpp"
@@ -35,8 +36,8 @@ CLI::App* add_diff_command(CLI::App& app, DiffOptions& options) {
                   "strong, branching, trace or all (the default); may repeat");
   cmd->add_option("--observe", options.observe,
                   "What the output actions show: a comma list of led, motion, sent (default: all three)");
-  cmd->add_option("--mode", options.mode, "Semantics of the colonies: lulu or formal")
-      ->check(CLI::IsMember({"lulu", "formal"}));
+  cmd->add_option("--mode", options.mode, "Semantics of the colonies: " + model::kModeNames.alternatives(true))
+      ->check(one_of(model::kModeNames));
   cmd->add_option("--profile", options.profile, "Control-alphabet profile file (TOML, docs/kilobot.md)");
   cmd->add_option("--scenario", options.scenario, "Scenario for both robots (one robot, docs/kilobot.md)");
   cmd->add_option("--assume", options.assume,

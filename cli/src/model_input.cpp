@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "option_names.hpp"
 #include "run_limits.hpp"
 #include "xpmc/model/validate.hpp"
 
@@ -16,8 +17,8 @@ void add_expansion_options(CLI::App* cmd, ExpansionOptions& options) {
       ->each([&options](const std::string&) { options.robots_given = true; });
   cmd->add_option("--id", options.id, "The robot's own id (what %id stands for)")->check(whole_number<std::uint32_t>());
   cmd->add_option("--wildcards", options.wildcards,
-                  "What '*' ranges over: every-id (the Python simulator) or every-other-id (the C tool chain)")
-      ->check(CLI::IsMember({"every-id", "every-other-id"}));
+                  "What '*' ranges over: " + model::kWildcardFlavourNames.alternatives(true))
+      ->check(one_of(model::kWildcardFlavourNames));
 }
 
 bool expand_model(model::Model parsed, const model::SourceFile& source, const ExpansionOptions& options,

@@ -12,6 +12,7 @@
 
 #include "controller_input.hpp"
 #include "exit_codes.hpp"
+#include "option_names.hpp"
 #include "output_file.hpp"
 #include "robot_trace.hpp"
 #include "run_limits.hpp"
@@ -43,10 +44,10 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& options) {
                   "--equivalence) or diff (the product of FILE's and --against's LTSs with the trace that tells "
                   "them apart)")
       ->required()
-      ->check(CLI::IsMember({"structure", "fsm", "states", "quotient", "diff"}));
+      ->check(one_of(kViewNames));
   cmd->add_option("-o,--output", options.output, "The picture: OUT.svg, OUT.png, OUT.pdf or OUT.dot")->required();
-  cmd->add_option("--layout", options.layout, "Graphviz layout: dot, neato or sfdp (default: dot)")
-      ->check(CLI::IsMember({"dot", "neato", "sfdp"}));
+  cmd->add_option("--layout", options.layout, "Graphviz layout: " + kLayoutNames.alternatives() + " (default: dot)")
+      ->check(one_of(kLayoutNames));
   cmd->add_option("--trace", options.trace,
                   "states view: a trace to highlight (a file from verify --trace-dir or simulate --json)");
   cmd->add_option("--max-nodes", options.max_nodes,
@@ -72,7 +73,8 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& options) {
                   "controller")
       ->check(whole_number<std::uint64_t>())
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 32));
-  cmd->add_option("--mode", options.mode, "Semantics: lulu or formal")->check(CLI::IsMember({"lulu", "formal"}));
+  cmd->add_option("--mode", options.mode, "Semantics: " + model::kModeNames.alternatives(true))
+      ->check(one_of(model::kModeNames));
   cmd->add_flag("--robot", options.robot, "states view: the colony in its Kilobot control loop");
   cmd->add_option("--profile", options.profile, "Control-alphabet profile file; implies --robot");
   cmd->add_option("--scenario", options.scenario,

@@ -7,8 +7,10 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "option_names.hpp"
 #include "xpmc/kilobot_abstraction/fsm.hpp"
 #include "xpmc/model/suggest.hpp"
+#include "xpmc/smt/bmc.hpp"
 
 #include "xpmc/kilobot_abstraction/toml_text.hpp"
 
@@ -74,11 +76,11 @@ class SpecReader {
     for (const auto& [key, value] : t) {
       const std::string_view k = key.str();
       if (k == "mode") {
-        choice(value, k, {"lulu", "formal"}, s.mode);
+        choice(value, k, model::kModeNames.names(), s.mode);
       } else if (k == "engine") {
-        choice(value, k, {"explicit", "smt", "both"}, s.engine);
+        choice(value, k, kEngineNames.names(), s.engine);
       } else if (k == "theory") {
-        choice(value, k, {"int", "bv"}, s.theory);
+        choice(value, k, smt::kTheoryNames.names(), s.theory);
       } else if (k == "depth") {
         if (auto n = integer(value, k, 1, 100000)) s.depth = static_cast<std::uint32_t>(*n);
       } else if (k == "induction") {
@@ -235,7 +237,7 @@ class SpecReader {
     }
     return out;
   }
-  void choice(const toml::node& n, std::string_view key, std::initializer_list<std::string_view> allowed,
+  void choice(const toml::node& n, std::string_view key, const std::vector<std::string>& allowed,
               std::string& out) {
     std::string v;
     if (!text(n, key, v)) return;

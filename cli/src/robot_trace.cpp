@@ -673,7 +673,7 @@ int replay_robot_trace(const nlohmann::json& trace, const std::string& trace_pat
   const ExpansionOptions expansion = read_trace_expansion(trace);
   const std::string mode_name = trace_string(trace, "mode", "");
   const auto mode = model::parse_mode(mode_name);
-  if (!mode) reject("", "mode", fmt::format("'{}' is not a mode (lulu or formal)", mode_name));
+  if (!mode) reject("", "mode", fmt::format("'{}' is not a mode ({})", mode_name, model::kModeNames.alternatives()));
   const std::string traced_file = trace_string(trace, "file", "");
   const std::string profile = trace_string(trace, "profile", "");
   const auto& scenario_field = trace_field(trace, "scenario", "");

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "exit_codes.hpp"
+#include "option_names.hpp"
 #include "output_file.hpp"
 #include "robot_trace.hpp"
 #include "run_limits.hpp"
@@ -145,7 +146,7 @@ int replay(const SimulateOptions& options, std::ostream& out, std::ostream& err)
     const ExpansionOptions expansion = read_trace_expansion(trace);
     const std::string mode_name = trace_string(trace, "mode", "");
     const auto mode = model::parse_mode(mode_name);
-    if (!mode) reject("", "mode", fmt::format("'{}' is not a mode (lulu or formal)", mode_name));
+    if (!mode) reject("", "mode", fmt::format("'{}' is not a mode ({})", mode_name, model::kModeNames.alternatives()));
     const std::string file = trace_string(trace, "file", "");
     auto runnable = read_runnable(options.file, options.strict, expansion, err);
     if (!runnable) return kExitBadInput;
@@ -239,8 +240,8 @@ CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& options) {
   cmd->add_option("--seed", options.seed, "Seed of the random choices (runs are deterministic for a seed)")
       ->check(whole_number<std::uint64_t>());
   cmd->add_option("--steps", options.steps, "Stop after this many steps")->check(whole_number<std::uint64_t>());
-  cmd->add_option("--mode", options.mode, "Semantics: lulu (as the Lulu simulators and firmware) or formal")
-      ->check(CLI::IsMember({"lulu", "formal"}));
+  cmd->add_option("--mode", options.mode, "Semantics: " + model::kModeNames.alternatives(true))
+      ->check(one_of(model::kModeNames));
   cmd->add_flag("--strict", options.strict, "Treat every Lulu leniency as an error");
   cmd->add_flag("--json", options.json, "Print the whole trace as JSON (replayable with --replay)");
   cmd->add_option("--replay", options.replay, "Re-run a trace written by --json and check every step");

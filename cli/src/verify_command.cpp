@@ -15,6 +15,7 @@
 
 #include "controller_input.hpp"
 #include "exit_codes.hpp"
+#include "option_names.hpp"
 #include "output_file.hpp"
 #include "robot_trace.hpp"
 #include "run_limits.hpp"
@@ -144,7 +145,7 @@ bool trace_dir_entry(std::string_view entry) {
   });
 }
 
-smt::Theory theory_of(const VerifyOptions& o) { return o.theory == "bv" ? smt::Theory::bitvector : smt::Theory::integer; }
+smt::Theory theory_of(const VerifyOptions& o) { return smt::parse_theory(o.theory).value_or(smt::Theory::integer); }
 
 std::string smt_settings(const VerifyOptions& o) {
   return fmt::format("bounded model checking to depth {} with {} counts{}{}{}", o.depth,
@@ -184,10 +185,10 @@ CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
       ->required();
   cmd->add_option("--props", options.property_files, "Property file (docs/properties.md); may repeat");
   cmd->add_option("-p,--property", options.properties, "One property, as in a property file; may repeat");
-  cmd->add_option("--mode", options.mode, "Semantics: lulu (as the Lulu simulators and firmware) or formal")
-      ->check(CLI::IsMember({"lulu", "formal"}));
-  cmd->add_option("--search", options.search, "Search order: bfs (shortest counterexamples) or dfs")
-      ->check(CLI::IsMember({"bfs", "dfs"}));
+  cmd->add_option("--mode", options.mode, "Semantics: " + model::kModeNames.alternatives(true))
+      ->check(one_of(model::kModeNames));
+  cmd->add_option("--search", options.search, "Search order: " + ex::kSearchOrderNames.alternatives(true))
+      ->check(one_of(ex::kSearchOrderNames));
   cmd->add_option("--max-states", options.max_states, "Stop after storing this many states (inconclusive)")
       ->check(whole_number<std::uint64_t>());
   cmd->add_option("--max-depth", options.max_depth, "Do not expand states this many steps deep (inconclusive)")
@@ -212,16 +213,13 @@ CLI::App* add_verify_command(CLI::App& app, VerifyOptions& options) {
   cmd->add_option("--profile", options.profile, "Control-alphabet profile file (TOML, docs/kilobot.md); implies --robot");
   cmd->add_option("--scenario", options.scenario,
                   "Scenario file restricting the robot's inputs (TOML, docs/kilobot.md); implies --robot");
-  cmd->add_option("--engine", options.engine,
-                  "explicit (enumerate every state), smt (Z3: bounded model checking, k-induction) or both "
-                  "(and fail loudly when their verdicts disagree)")
-      ->check(CLI::IsMember({"explicit", "smt", "both"}));
+  cmd->add_option("--engine", options.engine, kEngineNames.alternatives(true))->check(one_of(kEngineNames));
   cmd->add_option("--depth", options.depth, "SMT: check paths of up to this many steps")
       ->check(whole_number(100000u));
   cmd->add_flag("--induction", options.induction,
                 "SMT: try k-induction on invariants BMC leaves open, which proves them for every depth");
-  cmd->add_option("--theory", options.theory, "SMT: counts as int (unbounded) or bv (8 bits, wrapping as uint8_t)")
-      ->check(CLI::IsMember({"int", "bv"}));
+  cmd->add_option("--theory", options.theory, "SMT: counts as " + smt::kTheoryNames.alternatives(true))
+      ->check(one_of(smt::kTheoryNames));
   cmd->add_option("--query-time-limit", options.query_time_limit,
                   "SMT: seconds of solver time per property; past it the property is inconclusive")
       ->check(seconds());
@@ -759,7 +757,7 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
   }
 
   ex::ExploreOptions eo;
-  eo.order = options.search == "dfs" ? ex::SearchOrder::dfs : ex::SearchOrder::bfs;
+  eo.order = ex::kSearchOrderNames.parse(options.search).value_or(ex::SearchOrder::bfs);
   eo.max_states = options.max_states;
   eo.max_depth = options.max_depth;
   eo.keep_edges = std::any_of(sources.begin(), sources.end(), [](const auto& s) { return s.checker->needs_edges(); });

@@ -10,13 +10,9 @@
 
 namespace xpmc::model {
 
-std::string_view to_string(Mode mode) noexcept { return mode == Mode::lulu ? "lulu" : "formal"; }
+std::string_view to_string(Mode mode) noexcept { return kModeNames.name(mode); }
 
-std::optional<Mode> parse_mode(std::string_view text) noexcept {
-  if (text == "lulu") return Mode::lulu;
-  if (text == "formal") return Mode::formal;
-  return std::nullopt;
-}
+std::optional<Mode> parse_mode(std::string_view text) noexcept { return kModeNames.parse(text); }
 
 std::optional<CompiledModel> CompiledModel::compile(const Model& model, Diagnostics& diagnostics) {
   CompiledModel m;

@@ -9,13 +9,13 @@
 namespace xpmc::model {
 
 std::string_view to_string(WildcardFlavour flavour) noexcept {
-  return flavour == WildcardFlavour::every_id ? "every-id" : "every-other-id";
+  return kWildcardFlavourNames.name(flavour);
 }
 
 std::optional<WildcardFlavour> parse_wildcard_flavour(std::string_view text) noexcept {
-  if (text == "every-id" || text == "python") return WildcardFlavour::every_id;
-  if (text == "every-other-id" || text == "c") return WildcardFlavour::every_other;
-  return std::nullopt;
+  if (text == "python") return WildcardFlavour::every_id;
+  if (text == "c") return WildcardFlavour::every_other;
+  return kWildcardFlavourNames.parse(text);
 }
 
 std::vector<std::uint32_t> wildcard_ids(const ExpandOptions& options) {

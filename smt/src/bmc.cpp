@@ -23,13 +23,11 @@ using detail::Symbolic;
 using explorer::Verdict;
 
 std::string_view to_string(Theory theory) noexcept {
-  return theory == Theory::integer ? "int" : "bv";
+  return kTheoryNames.name(theory);
 }
 
 std::optional<Theory> parse_theory(std::string_view text) noexcept {
-  if (text == "int") return Theory::integer;
-  if (text == "bv") return Theory::bitvector;
-  return std::nullopt;
+  return kTheoryNames.parse(text);
 }
 
 std::optional<std::string> unsupported(const explorer::Property& property) {

@@ -16,6 +16,7 @@ xpmc_test(model_test
     configuration_test.cpp
     escape_test.cpp
     load_scale_test.cpp
+    names_test.cpp
   LIBS xpmc::model)
 # compiled on its own in unity builds (XPMC_UNITY): helpers whose names other test files use too
 set_source_files_properties(configuration_test.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -15,10 +15,13 @@
 
 #include "xpmc/explorer/state_store.hpp"
 #include "xpmc/explorer/system.hpp"
+#include "xpmc/model/names.hpp"
 
 namespace xpmc::explorer {
 
 enum class SearchOrder : std::uint8_t { bfs, dfs };
+inline constexpr model::NameTable<SearchOrder, 2> kSearchOrderNames{
+    {{{SearchOrder::bfs, "bfs", "shortest counterexamples"}, {SearchOrder::dfs, "dfs"}}}};
 
 /// What ended a search before it had expanded every state it found.
 enum class Limit : std::uint8_t { none, states, depth, memory, time, interrupted };

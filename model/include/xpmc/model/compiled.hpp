@@ -12,6 +12,7 @@
 
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/model.hpp"
+#include "xpmc/model/names.hpp"
 
 namespace xpmc::model {
 
@@ -23,6 +24,8 @@ inline constexpr std::uint32_t kMaxCompiledCapacity = 64;
 
 /// The two readings of applicability and of a step (semantics.md section 4).
 enum class Mode : std::uint8_t { lulu, formal };
+inline constexpr NameTable<Mode, 2> kModeNames{{{{Mode::lulu, "lulu", "as the Lulu simulators and firmware"},
+                                                  {Mode::formal, "formal", "maximal parallelism, docs/semantics.md"}}}};
 std::string_view to_string(Mode mode) noexcept;
 std::optional<Mode> parse_mode(std::string_view text) noexcept;
 

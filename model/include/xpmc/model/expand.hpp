@@ -10,6 +10,7 @@
 
 #include "xpmc/model/diagnostic.hpp"
 #include "xpmc/model/model.hpp"
+#include "xpmc/model/names.hpp"
 
 namespace xpmc::model {
 
@@ -19,7 +20,11 @@ enum class WildcardFlavour : std::uint8_t {
   every_other,   // every robot id but the robot's own (the C tool chain's `_W_ALL`)
 };
 
+inline constexpr NameTable<WildcardFlavour, 2> kWildcardFlavourNames{
+    {{{WildcardFlavour::every_id, "every-id", "the Python simulator"},
+      {WildcardFlavour::every_other, "every-other-id", "the C tool chain"}}}};
 std::string_view to_string(WildcardFlavour flavour) noexcept;
+/// A table's spelling, or the tools' names for them: python (every-id) and c (every-other-id).
 std::optional<WildcardFlavour> parse_wildcard_flavour(std::string_view text) noexcept;
 
 struct ExpandOptions {

@@ -25,6 +25,7 @@
 #include "xpmc/kilobot_abstraction/swarm.hpp"
 #include "xpmc/model/compiled.hpp"
 #include "xpmc/model/diagnostic.hpp"
+#include "xpmc/model/names.hpp"
 #include "xpmc/model/step.hpp"
 
 namespace xpmc::smt {
@@ -34,6 +35,8 @@ namespace xpmc::smt {
 /// the state it reaches is not stepped from: the counts there are the
 /// robot's garbage, as a state past the explorer's count bound is unexplored).
 enum class Theory : std::uint8_t { integer, bitvector };
+inline constexpr model::NameTable<Theory, 2> kTheoryNames{
+    {{{Theory::integer, "int", "unbounded"}, {Theory::bitvector, "bv", "8 bits, wrapping as uint8_t"}}}};
 std::string_view to_string(Theory theory) noexcept;
 std::optional<Theory> parse_theory(std::string_view text) noexcept;
 
