@@ -218,11 +218,8 @@ void print_part(const fe::DiffPart& p, const ControllerInput& a, const Controlle
 }  // namespace
 
 std::optional<DiffRun> compute_diff(const DiffOptions& options, std::ostream& err) {
-  const auto mode = model::parse_mode(options.mode);
-  if (!mode) {
-    err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
-    return std::nullopt;
-  }
+  const auto mode = mode_option(options.mode, err);
+  if (!mode) return std::nullopt;
   fe::DiffOptions diff;
   diff.max_states = static_cast<std::size_t>(options.max_states);
   fe::BudgetLimits limits;

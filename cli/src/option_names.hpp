@@ -4,8 +4,14 @@
 // flavours, search orders, theories) live beside their enums.
 #pragma once
 
-#include <CLI/CLI.hpp>
+#include <optional>
+#include <ostream>
+#include <string>
 
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "xpmc/model/compiled.hpp"
 #include "xpmc/model/names.hpp"
 
 namespace xpmc::cli {
@@ -29,6 +35,13 @@ inline constexpr model::NameTable<Layout, 3> kLayoutNames{
 template <class Table>
 CLI::Validator one_of(const Table& table) {
   return CLI::IsMember(table.names());
+}
+
+/// The value of a --mode option, or nothing (with the message on `err`).
+inline std::optional<model::Mode> mode_option(const std::string& text, std::ostream& err) {
+  const auto mode = model::parse_mode(text);
+  if (!mode) err << fmt::format("xpmc: error: unknown mode '{}'\n", text);
+  return mode;
 }
 
 }  // namespace xpmc::cli

@@ -302,11 +302,8 @@ int run_render(const RenderOptions& options, std::ostream& out, std::ostream& er
     err << fmt::format("xpmc: error: --observe '{}' is not a comma list of led, motion, sent\n", options.observe);
     return kExitBadInput;
   }
-  const auto mode = model::parse_mode(options.mode);
-  if (!mode) {
-    err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
-    return kExitBadInput;
-  }
+  const auto mode = mode_option(options.mode, err);
+  if (!mode) return kExitBadInput;
   const auto memory_option = max_memory_option(options.max_memory, err);
   if (!memory_option) return kExitBadInput;
   const std::size_t max_memory = *memory_option;

@@ -251,11 +251,8 @@ CLI::App* add_simulate_command(CLI::App& app, SimulateOptions& options) {
 
 int run_simulate(const SimulateOptions& options, std::ostream& out, std::ostream& err) {
   if (!options.replay.empty()) return replay(options, out, err);
-  const auto mode = model::parse_mode(options.mode);
-  if (!mode) {
-    err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
-    return kExitBadInput;
-  }
+  const auto mode = mode_option(options.mode, err);
+  if (!mode) return kExitBadInput;
   auto runnable = read_runnable(options.file, options.strict, options.expansion, err);
   if (!runnable) return kExitBadInput;
   const CompiledModel& m = *runnable->compiled;

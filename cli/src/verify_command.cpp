@@ -298,11 +298,8 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
   const bool text = !options.json || options.text_copy != nullptr;
   std::ostream& out = !options.json ? stdout_stream : options.text_copy ? *options.text_copy : no_text;
   bool text_pass = false;  // in the text part of a run that writes both: traces are already written
-  const auto mode = model::parse_mode(options.mode);
-  if (!mode) {
-    err << fmt::format("xpmc: error: unknown mode '{}'\n", options.mode);
-    return kExitBadInput;
-  }
+  const auto mode = mode_option(options.mode, err);
+  if (!mode) return kExitBadInput;
   const auto memory_option = max_memory_option(options.max_memory, err);
   if (!memory_option) return kExitBadInput;
   const std::size_t max_memory = *memory_option;
@@ -625,6 +622,14 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
                           {"solver_calls", smt_totals.solver_calls},
                           {"seconds", smt_totals.seconds}};
   };
+  // The run's robot, for the JSON document (null for a bare colony).
+  auto robot_document = [&]() -> nlohmann::json {
+    if (!robot) return nullptr;
+    return {{"profile", run.context.profile.empty() ? std::string("kilobot") : run.context.profile},
+            {"scenario", run.context.scenario.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.context.scenario)},
+            {"delivery", std::string(kilobot::to_string(setup->scenario.delivery.value_or(setup->profile.delivery)))},
+            {"swarm", swarm_system != nullptr}};
+  };
   // A trace of either engine, as JSON and as text.
   auto trace_document = [&](const ex::Trace& t, const std::string& what) {
     if (swarm_system) {
@@ -672,15 +677,7 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
     }
     if (options.json) {
       nlohmann::json doc;
-      doc["robot"] = nullptr;
-      if (robot) {
-        doc["robot"] = {{"profile", run.context.profile.empty() ? std::string("kilobot") : run.context.profile},
-                        {"scenario", run.context.scenario.empty() ? nlohmann::json(nullptr)
-                                                                  : nlohmann::json(run.context.scenario)},
-                        {"delivery", std::string(kilobot::to_string(
-                                         setup->scenario.delivery.value_or(setup->profile.delivery)))},
-                        {"swarm", swarm_system != nullptr}};
-      }
+      doc["robot"] = robot_document();
       doc["engine"] = "smt";
       doc["exploration"] = nullptr;
       doc["smt"] = smt_summary_json();
@@ -889,15 +886,7 @@ int run_verify(const VerifyOptions& options, std::ostream& stdout_stream, std::o
   const std::string limit_text = result.limit == ex::Limit::none ? "" : std::string(ex::to_string(result.limit));
   if (options.json) {
     nlohmann::json doc;
-    doc["robot"] = nullptr;
-    if (robot) {
-      doc["robot"] = {{"profile", run.context.profile.empty() ? std::string("kilobot") : run.context.profile},
-                      {"scenario", run.context.scenario.empty() ? nlohmann::json(nullptr)
-                                                                : nlohmann::json(run.context.scenario)},
-                      {"delivery", std::string(kilobot::to_string(
-                                       setup->scenario.delivery.value_or(setup->profile.delivery)))},
-                      {"swarm", swarm_system != nullptr}};
-    }
+    doc["robot"] = robot_document();
     doc["exploration"] = {{"states", st.states},
                           {"transitions", st.transitions},
                           {"depth", st.depth},

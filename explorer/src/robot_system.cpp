@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "loop_labels.hpp"
+
 #include "xpmc/model/suggest.hpp"
 
 namespace xpmc::explorer {
@@ -126,39 +128,16 @@ void RobotSystem::add_arriving(model::ObjectId object) {
   if (colony_) colony_ = std::make_unique<ColonySystem>(loop_.model(), colony_->mode(), injections_of(loop_));
 }
 
-namespace {
-// A robot's loop of the caller's own: the loop keeps its successors.
-struct LoopSpace final : Workspace {
-  explicit LoopSpace(const kilobot::RobotLoop& loop) : loop(loop) {}
-  kilobot::RobotLoop loop;
-};
-}  // namespace
-
 model::StepStatus RobotSystem::successors(std::span<const std::uint32_t> state, Successors& out) const {
-  auto& loop = out.workspace<LoopSpace>(this, [&] { return std::make_unique<LoopSpace>(loop_); }).loop;
-  out.clear(loop.word_count());
-  const auto status = loop.expand(state);
-  if (status != model::StepStatus::finished) return status;
-  for (std::size_t k = 0; k < loop.successor_count(); ++k) {
-    if (out.labels) kilobot::append_label(loop.successor_record(k), out.label_words());
-    out.add(loop.successor(k), 0);
-  }
-  return status;
+  return detail::loop_successors(this, loop_, state, out);
 }
 
 kilobot::TickRecord RobotSystem::tick_record(std::span<const std::uint32_t> label) const {
-  std::size_t at = 0;
-  auto record = kilobot::read_tick_label(label, at);
-  if (at != label.size()) throw std::invalid_argument("a tick label has words past its end");
-  return record;
+  return detail::whole_label(label, kilobot::read_tick_label);
 }
 
 std::string RobotSystem::label_text(std::span<const std::uint32_t> label) const {
-  const auto record = tick_record(label);
-  std::string out;
-  for (auto o : record.input.received) out += (out.empty() ? "in " : " ") + loop_.object_names()[o];
-  for (const auto& answer : record.input.answers) out += (out.empty() ? "" : ", ") + loop_.object_names()[answer.second];
-  return out;
+  return detail::input_text(loop_.object_names(), tick_record(label).input);
 }
 
 std::vector<WordDomain> RobotSystem::domains() const {

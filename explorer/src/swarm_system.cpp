@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "loop_labels.hpp"
+
 #include "xpmc/model/suggest.hpp"
 
 namespace xpmc::explorer {
@@ -84,43 +86,19 @@ SwarmSystem::SwarmSystem(std::vector<kilobot::Controller> controllers, const kil
   }
 }
 
-namespace {
-// A swarm's loops of the caller's own: they keep their successors.
-struct SwarmSpace final : Workspace {
-  explicit SwarmSpace(const kilobot::SwarmLoop& swarm) : swarm(swarm) {}
-  kilobot::SwarmLoop swarm;
-};
-}  // namespace
-
 model::StepStatus SwarmSystem::successors(std::span<const std::uint32_t> state, Successors& out) const {
-  auto& swarm = out.workspace<SwarmSpace>(this, [&] { return std::make_unique<SwarmSpace>(swarm_); }).swarm;
-  out.clear(swarm.word_count());
-  const auto status = swarm.expand(state);
-  if (status != model::StepStatus::finished) return status;
-  for (std::size_t k = 0; k < swarm.successor_count(); ++k) {
-    if (out.labels) kilobot::append_label(swarm.successor_record(k), out.label_words());
-    out.add(swarm.successor(k), 0);
-  }
-  return status;
+  return detail::loop_successors(this, swarm_, state, out);
 }
 
 kilobot::SwarmRecord SwarmSystem::swarm_record(std::span<const std::uint32_t> label) const {
-  std::size_t at = 0;
-  auto record = kilobot::read_swarm_label(label, at);
-  if (at != label.size()) throw std::invalid_argument("a swarm label has words past its end");
-  return record;
+  return detail::whole_label(label, kilobot::read_swarm_label);
 }
 
 std::string SwarmSystem::label_text(std::span<const std::uint32_t> label) const {
   const auto record = swarm_record(label);
   std::string out;
   for (std::size_t k = 0; k < record.ticks.size() && k < swarm_.follower_count(); ++k) {
-    const auto& loop = swarm_.loop(k);
-    std::string in;
-    for (auto o : record.ticks[k].input.received) in += (in.empty() ? "in " : " ") + loop.object_names()[o];
-    for (const auto& answer : record.ticks[k].input.answers) {
-      in += (in.empty() ? "" : ", ") + loop.object_names()[answer.second];
-    }
+    const std::string in = detail::input_text(swarm_.loop(k).object_names(), record.ticks[k].input);
     if (!in.empty()) out += fmt::format("{}robot {}: {}", out.empty() ? "" : "; ", swarm_.robot_of(k), in);
   }
   return out;
