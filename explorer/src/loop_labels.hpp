@@ -11,6 +11,7 @@
 
 #include "xpmc/explorer/system.hpp"
 #include "xpmc/kilobot_abstraction/robot.hpp"
+#include "xpmc/kilobot_abstraction/swarm.hpp"  // append_label of a swarm record, seen where the template is
 
 namespace xpmc::explorer::detail {
 
